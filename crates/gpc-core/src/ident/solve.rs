@@ -1,0 +1,487 @@
+//! The least-squares solvers: Gram fast path with refinement, column-pivoted QR, and the
+//! complete orthogonal decomposition for rank-deficient data.
+
+use super::data::Prepared;
+use super::gram;
+use super::spec::{ArxSpec, Layout, LstsqMethod, SolverUsed};
+use crate::error::{Channel, IdentificationError};
+use crate::linalg::{inv_norm1_estimate, norm1};
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt::factor::cholesky_in_place;
+use faer::linalg::householder::{
+    apply_block_householder_sequence_transpose_on_the_left_in_place_scratch,
+    apply_block_householder_sequence_transpose_on_the_left_in_place_with_conj,
+};
+use faer::linalg::matmul::matmul;
+use faer::linalg::solvers::SolveLstsqCore;
+use faer::linalg::triangular_solve::{
+    solve_lower_triangular_in_place, solve_upper_triangular_in_place,
+};
+use faer::reborrow::ReborrowMut;
+use faer::{Accum, Conj, Mat, MatMut, MatRef, Par};
+
+/// A solution in the scaled, centred coordinates of [`Prepared`].
+pub(crate) struct Solution {
+    /// `n_V × m` coefficients: column `a` predicts output `a`.
+    pub theta: Mat<f64>,
+    /// Intercept per output (scaled units), zero unless mean removal.
+    pub intercept: Vec<f64>,
+    /// Residual sum of squares per output (scaled units).
+    pub rss: Vec<f64>,
+    /// Sum of squares about the mean per output (scaled units).
+    pub tss: Vec<f64>,
+    pub rank: usize,
+    pub condition: f64,
+    pub solver: SolverUsed,
+    pub windows: usize,
+    /// Effective number of windows (equal to `windows` without forgetting).
+    pub weight: f64,
+}
+
+/// Entry point: tries the Gram path (when allowed) and falls back to QR.
+pub(crate) fn solve(
+    spec: &ArxSpec,
+    layout: &Layout,
+    prep: &Prepared,
+) -> Result<Solution, IdentificationError> {
+    if spec.method == LstsqMethod::Auto
+        && let Some(sol) = gram_path(spec, layout, prep)
+    {
+        return Ok(sol);
+    }
+    qr_path(spec, layout, prep)
+}
+
+/// Centred Gram data shared by the batch and streaming solvers.
+pub(crate) struct NormalEquations {
+    /// `n_V × n_V` regressor Gram (centred if mean removal), without ridge.
+    pub a: Mat<f64>,
+    /// `n_V × m` regressor–target cross products.
+    pub b: Mat<f64>,
+    /// Sums of squares about the mean of each target.
+    pub tss: Vec<f64>,
+    /// Target Gram diagonal (centred if mean removal).
+    pub yy: Vec<f64>,
+    /// Window means of regressors and targets (zero unless mean removal).
+    pub reg_mean: Vec<f64>,
+    pub tgt_mean: Vec<f64>,
+}
+
+/// Extracts the regression normal equations from an extended Gram and its window sums.
+pub(crate) fn normal_equations(
+    layout: &Layout,
+    gram: MatRef<'_, f64>,
+    sums: &[f64],
+    weight: f64,
+    centre: bool,
+) -> NormalEquations {
+    let reg = &layout.regressors;
+    let tgt = &layout.targets;
+    let mean = |e: usize| if centre { sums[e] / weight } else { 0.0 };
+    let cov = |i: usize, j: usize| gram[(i, j)] - weight * mean(i) * mean(j);
+    let a = Mat::from_fn(reg.len(), reg.len(), |i, j| cov(reg[i], reg[j]));
+    let b = Mat::from_fn(reg.len(), tgt.len(), |i, a| cov(reg[i], tgt[a]));
+    let yy: Vec<f64> = tgt.iter().map(|&t| cov(t, t)).collect();
+    let tss = tgt
+        .iter()
+        .map(|&t| {
+            let mu = sums[t] / weight;
+            (gram[(t, t)] - weight * mu * mu).max(0.0)
+        })
+        .collect();
+    NormalEquations {
+        a,
+        b,
+        tss,
+        yy,
+        reg_mean: reg.iter().map(|&e| mean(e)).collect(),
+        tgt_mean: tgt.iter().map(|&e| mean(e)).collect(),
+    }
+}
+
+/// Cholesky factor of `a + shift·I` (lower triangle), or `None` if not positive definite.
+pub(crate) fn cholesky(a: MatRef<'_, f64>, shift: f64) -> Option<Mat<f64>> {
+    let n = a.nrows();
+    let mut l = a.to_owned();
+    for i in 0..n {
+        l[(i, i)] += shift;
+    }
+    let mut mem = MemBuffer::new(faer::linalg::cholesky::llt::factor::cholesky_in_place_scratch::<
+        f64,
+    >(n, Par::Seq, Default::default()));
+    cholesky_in_place(
+        l.as_mut(),
+        Default::default(),
+        Par::Seq,
+        MemStack::new(&mut mem),
+        Default::default(),
+    )
+    .ok()?;
+    // Zero the strict upper triangle so `l` is exactly the factor.
+    for j in 1..n {
+        for i in 0..j {
+            l[(i, j)] = 0.0;
+        }
+    }
+    Some(l)
+}
+
+/// Solves `L Lᵀ x = rhs` in place.
+pub(crate) fn cholesky_solve(l: MatRef<'_, f64>, mut rhs: MatMut<'_, f64>) {
+    solve_lower_triangular_in_place(l, rhs.rb_mut(), Par::Seq);
+    solve_upper_triangular_in_place(l.transpose(), rhs, Par::Seq);
+}
+
+/// `cond₂(V)` estimated from the Cholesky factor of `VVᵀ` (plus shift): the square root
+/// of a 1-norm condition estimate of the Gram matrix.
+pub(crate) fn gram_condition(a: MatRef<'_, f64>, shift: f64, l: MatRef<'_, f64>) -> f64 {
+    let n = a.nrows();
+    let mut norm = norm1(a);
+    if shift > 0.0 {
+        norm = (0..n)
+            .map(|j| (0..n).map(|i| a[(i, j)].abs()).sum::<f64>() + shift)
+            .fold(0.0, f64::max);
+    }
+    let inv = inv_norm1_estimate(n, |x| cholesky_solve(l, x), |x| cholesky_solve(l, x));
+    (norm * inv).sqrt()
+}
+
+fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solution> {
+    let (nc, p, m) = (layout.nc, layout.p, layout.m);
+    let n_ext = layout.n_ext();
+    let mut g = Mat::<f64>::zeros(n_ext, n_ext);
+    let mut base = Mat::<f64>::zeros(nc, n_ext);
+    let mut sums = vec![0.0; n_ext];
+    for &(start, len) in &prep.segments {
+        if len <= p {
+            continue;
+        }
+        let seg = &prep.z[start * nc..(start + len) * nc];
+        gram::accumulate(seg, nc, p, g.as_mut(), base.as_mut(), &mut sums);
+    }
+    let windows = prep.windows(p);
+    let w = windows as f64;
+    let ne = normal_equations(layout, g.as_ref(), &sums, w, spec.remove_mean);
+    let shift = spec.ridge * w;
+    let l = cholesky(ne.a.as_ref(), shift)?;
+    let condition = gram_condition(ne.a.as_ref(), shift, l.as_ref());
+    if !(condition.is_finite() && condition <= spec.gram_cond_limit) {
+        return None;
+    }
+    let n = layout.regressors.len();
+    let mut theta = ne.b.clone();
+    cholesky_solve(l.as_ref(), theta.as_mut());
+
+    // Iterative refinement against the data itself: the residual is computed from the
+    // strided view of the samples, so the result reaches QR-grade accuracy.
+    let mut theta_ext = Mat::<f64>::zeros(n_ext, m);
+    let mut r = Mat::<f64>::zeros(windows, m);
+    let mut grad_ext = Mat::<f64>::zeros(n_ext, m);
+    let steps = if condition > 1e3 { 2 } else { 1 };
+    let mut rss = vec![0.0; m];
+    let mut last_step = f64::INFINITY;
+    for _ in 0..steps {
+        for (i, &e) in layout.regressors.iter().enumerate() {
+            for a in 0..m {
+                theta_ext[(e, a)] = theta[(i, a)];
+            }
+        }
+        for (a, &t) in layout.targets.iter().enumerate() {
+            theta_ext[(t, a)] = -1.0;
+        }
+        // r = Φθ − y over every window of every experiment.
+        let mut row = 0;
+        for &(start, len) in &prep.segments {
+            if len <= p {
+                continue;
+            }
+            let seg = &prep.z[start * nc..(start + len) * nc];
+            let xt = gram::xt_view(seg, nc, p);
+            let nw = len - p;
+            matmul(
+                r.as_mut().subrows_mut(row, nw),
+                Accum::Replace,
+                xt.transpose(),
+                theta_ext.as_ref(),
+                1.0,
+                Par::Seq,
+            );
+            row += nw;
+        }
+        if spec.remove_mean {
+            for a in 0..m {
+                let mu = r.col(a).iter().sum::<f64>() / w;
+                r.col_mut(a).iter_mut().for_each(|v| *v -= mu);
+            }
+        }
+        let mut row = 0;
+        grad_ext.fill(0.0);
+        for &(start, len) in &prep.segments {
+            if len <= p {
+                continue;
+            }
+            let seg = &prep.z[start * nc..(start + len) * nc];
+            let xt = gram::xt_view(seg, nc, p);
+            let nw = len - p;
+            matmul(
+                grad_ext.as_mut(),
+                Accum::Add,
+                xt,
+                r.as_ref().subrows(row, nw),
+                1.0,
+                Par::Seq,
+            );
+            row += nw;
+        }
+        let mut delta = Mat::from_fn(n, m, |i, a| {
+            -(grad_ext[(layout.regressors[i], a)] + shift * theta[(i, a)])
+        });
+        cholesky_solve(l.as_ref(), delta.as_mut());
+        // RSS after the step from the residual before it (no cancellation).
+        for a in 0..m {
+            let rr: f64 = r.col(a).iter().map(|v| v * v).sum();
+            let mut gd = 0.0;
+            let mut dgd = 0.0;
+            for i in 0..n {
+                gd += grad_ext[(layout.regressors[i], a)] * delta[(i, a)];
+                let mut row_sum = 0.0;
+                for j in 0..n {
+                    row_sum += ne.a[(i, j)] * delta[(j, a)];
+                }
+                dgd += delta[(i, a)] * row_sum;
+            }
+            rss[a] = (rr + 2.0 * gd + dgd).max(0.0);
+        }
+        let step = delta.norm_l2();
+        theta += &delta;
+        // Refinement must contract; if it does not, the Gram is too ill-conditioned.
+        if step > 0.5 * last_step {
+            return None;
+        }
+        last_step = step;
+        if step <= 4.0 * f64::EPSILON * theta.norm_l2() {
+            break;
+        }
+    }
+    let intercept = intercept(&ne.tgt_mean, &ne.reg_mean, theta.as_ref());
+    Some(Solution {
+        theta,
+        intercept,
+        rss,
+        tss: ne.tss,
+        rank: n,
+        condition,
+        solver: SolverUsed::GramCholesky,
+        windows,
+        weight: w,
+    })
+}
+
+/// `c = ȳ − θᵀ φ̄` per output.
+pub(crate) fn intercept(tgt_mean: &[f64], reg_mean: &[f64], theta: MatRef<'_, f64>) -> Vec<f64> {
+    (0..tgt_mean.len())
+        .map(|a| {
+            tgt_mean[a]
+                - reg_mean
+                    .iter()
+                    .enumerate()
+                    .map(|(i, mu)| theta[(i, a)] * mu)
+                    .sum::<f64>()
+        })
+        .collect()
+}
+
+/// The explicit regressor matrix `Vᵀ` (windows × n_V) and targets (windows × m), centred
+/// over the windows when mean removal is on.
+fn explicit_system(layout: &Layout, prep: &Prepared, centre: bool) -> (Mat<f64>, Mat<f64>, Vec<f64>, Vec<f64>) {
+    let (nc, p) = (layout.nc, layout.p);
+    let windows = prep.windows(p);
+    let mut phi = Mat::<f64>::zeros(windows, layout.regressors.len());
+    let mut y = Mat::<f64>::zeros(windows, layout.m);
+    let mut row = 0;
+    for &(start, len) in &prep.segments {
+        if len <= p {
+            continue;
+        }
+        let seg = &prep.z[start * nc..(start + len) * nc];
+        let xt = gram::xt_view(seg, nc, p);
+        for k in 0..len - p {
+            for (j, &e) in layout.regressors.iter().enumerate() {
+                phi[(row, j)] = xt[(e, k)];
+            }
+            for (a, &t) in layout.targets.iter().enumerate() {
+                y[(row, a)] = xt[(t, k)];
+            }
+            row += 1;
+        }
+    }
+    let mut reg_mean = vec![0.0; phi.ncols()];
+    let mut tgt_mean = vec![0.0; y.ncols()];
+    if centre {
+        for (j, mu) in reg_mean.iter_mut().enumerate() {
+            *mu = phi.col(j).iter().sum::<f64>() / windows as f64;
+            phi.col_mut(j).iter_mut().for_each(|v| *v -= *mu);
+        }
+        for (a, mu) in tgt_mean.iter_mut().enumerate() {
+            *mu = y.col(a).iter().sum::<f64>() / windows as f64;
+            y.col_mut(a).iter_mut().for_each(|v| *v -= *mu);
+        }
+    }
+    (phi, y, reg_mean, tgt_mean)
+}
+
+/// Numerical rank of a column-pivoted R: pivots above `rtol·|R₀₀|`.
+fn pivot_rank(r: MatRef<'_, f64>, rtol: f64) -> usize {
+    let size = r.nrows().min(r.ncols());
+    if size == 0 {
+        return 0;
+    }
+    let r00 = r[(0, 0)].abs();
+    if r00 == 0.0 {
+        return 0;
+    }
+    (0..size).take_while(|&k| r[(k, k)].abs() > rtol * r00).count()
+}
+
+/// 1-norm condition estimate of the leading `k × k` block of an upper-triangular `R`.
+fn triangular_condition(r: MatRef<'_, f64>) -> f64 {
+    let k = r.nrows();
+    let inv = inv_norm1_estimate(
+        k,
+        |x| solve_upper_triangular_in_place(r, x, Par::Seq),
+        |x| solve_lower_triangular_in_place(r.transpose(), x, Par::Seq),
+    );
+    norm1(r) * inv
+}
+
+fn qr_path(
+    spec: &ArxSpec,
+    layout: &Layout,
+    prep: &Prepared,
+) -> Result<Solution, IdentificationError> {
+    let (phi, y, reg_mean, tgt_mean) = explicit_system(layout, prep, spec.remove_mean);
+    let windows = phi.nrows();
+    let n = phi.ncols();
+    let m = y.ncols();
+    let tss: Vec<f64> = (0..m)
+        .map(|a| {
+            let mu = y.col(a).iter().sum::<f64>() / windows as f64;
+            y.col(a).iter().map(|v| (v - mu) * (v - mu)).sum()
+        })
+        .collect();
+    let shift = spec.ridge * windows as f64;
+    let system = if shift > 0.0 {
+        // Ridge as an augmented least-squares problem [V; √λN·I].
+        let mut aug = Mat::<f64>::zeros(windows + n, n);
+        aug.as_mut().subrows_mut(0, windows).copy_from(&phi);
+        for i in 0..n {
+            aug[(windows + i, i)] = shift.sqrt();
+        }
+        aug
+    } else {
+        phi.clone()
+    };
+    let mut rhs = Mat::<f64>::zeros(system.nrows(), m);
+    rhs.as_mut().subrows_mut(0, windows).copy_from(&y);
+    let qr = system.col_piv_qr();
+    let r = qr.thin_R();
+    let rank = pivot_rank(r, spec.rank_rtol);
+    let (theta, solver, condition) = if rank == n {
+        let mut x = rhs.clone();
+        qr.solve_lstsq_in_place_with_conj(Conj::No, x.as_mut());
+        let theta = x.subrows(0, n).to_owned();
+        (theta, SolverUsed::ColPivQr, triangular_condition(r))
+    } else {
+        check_excitation(spec, layout, phi.as_ref())?;
+        let theta = complete_orthogonal_solve(&qr, rank, rhs.as_ref());
+        let cond = triangular_condition(r.submatrix(0, 0, rank, rank));
+        (theta, SolverUsed::CompleteOrthogonal, cond)
+    };
+    // Residuals from the data.
+    let mut res = y.clone();
+    matmul(res.as_mut(), Accum::Add, phi.as_ref(), theta.as_ref(), -1.0, Par::Seq);
+    let rss = (0..m).map(|a| res.col(a).iter().map(|v| v * v).sum()).collect();
+    let intercept = intercept(&tgt_mean, &reg_mean, theta.as_ref());
+    Ok(Solution {
+        theta,
+        intercept,
+        rss,
+        tss,
+        rank,
+        condition,
+        solver,
+        windows,
+        weight: windows as f64,
+    })
+}
+
+/// Minimum-norm solution of a rank-deficient problem from its column-pivoted QR
+/// `V P = Q R`: with `R₁ = R[..rank, :] = Tᵀ Zᵀ` (QR of `R₁ᵀ`), `x = P Z T⁻ᵀ (Qᵀb)[..rank]`.
+fn complete_orthogonal_solve(
+    qr: &faer::linalg::solvers::ColPivQr<f64>,
+    rank: usize,
+    rhs: MatRef<'_, f64>,
+) -> Mat<f64> {
+    let n = qr.thin_R().ncols();
+    let k = rhs.ncols();
+    let mut c = rhs.to_owned();
+    let basis = qr.Q_basis();
+    let coeff = qr.Q_coeff();
+    let mut mem = MemBuffer::new(
+        apply_block_householder_sequence_transpose_on_the_left_in_place_scratch::<f64>(
+            basis.nrows(),
+            coeff.nrows(),
+            k,
+        ),
+    );
+    apply_block_householder_sequence_transpose_on_the_left_in_place_with_conj(
+        basis,
+        coeff,
+        Conj::No,
+        c.as_mut(),
+        Par::Seq,
+        MemStack::new(&mut mem),
+    );
+    let r1t = qr.thin_R().subrows(0, rank).transpose().to_owned(); // n × rank
+    let qr2 = r1t.qr();
+    let t = qr2.thin_R(); // rank × rank upper
+    let mut v = c.subrows(0, rank).to_owned();
+    solve_lower_triangular_in_place(t.transpose(), v.as_mut(), Par::Seq);
+    let z = qr2.compute_thin_Q(); // n × rank
+    let x_perm = &z * &v; // n × k, permuted coordinates
+    let mut x = Mat::<f64>::zeros(n, k);
+    faer::perm::permute_rows(x.as_mut(), x_perm.as_ref(), qr.P().inverse());
+    x
+}
+
+/// Errors with [`IdentificationError::InsufficientExcitation`] when the input block of
+/// `V` (controls, disturbances, bilinear products and their lags) is rank-deficient.
+fn check_excitation(
+    spec: &ArxSpec,
+    layout: &Layout,
+    phi: MatRef<'_, f64>,
+) -> Result<(), IdentificationError> {
+    let cols: Vec<usize> = (0..layout.regressors.len())
+        .filter(|&j| layout.is_input(layout.lag_channel(layout.regressors[j]).1))
+        .collect();
+    let sub = Mat::from_fn(phi.nrows(), cols.len(), |i, j| phi[(i, cols[j])]);
+    let qr = sub.col_piv_qr();
+    let rank = pivot_rank(qr.thin_R(), spec.rank_rtol);
+    if rank == cols.len() {
+        return Ok(());
+    }
+    let (fwd, _) = qr.P().arrays();
+    let mut channels: Vec<Channel> = Vec::new();
+    for &pivot in &fwd[rank..] {
+        let (_, c) = layout.lag_channel(layout.regressors[cols[pivot]]);
+        let ch = layout.channel(c);
+        if !channels.contains(&ch) {
+            channels.push(ch);
+        }
+    }
+    Err(IdentificationError::InsufficientExcitation {
+        channels,
+        rank,
+        needed: cols.len(),
+    })
+}

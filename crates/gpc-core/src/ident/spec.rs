@@ -1,0 +1,329 @@
+//! What to identify: the ARX structure and the least-squares options.
+
+use crate::error::{Channel, IdentificationError};
+use serde::{Deserialize, Serialize};
+
+/// How the least-squares problem `Y = Θ V` is solved.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LstsqMethod {
+    /// Gram (normal-equation) fast path with iterative refinement when the condition
+    /// estimate shows it meets the QR-grade bound, otherwise column-pivoted QR
+    /// (README decision 4).
+    #[default]
+    Auto,
+    /// Always column-pivoted QR (with a complete orthogonal decomposition when rank-deficient).
+    Qr,
+}
+
+/// The solver that actually produced a result.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SolverUsed {
+    /// Cholesky of the block-Hankel Gram matrix plus iterative refinement on the data.
+    GramCholesky,
+    /// Cholesky of an accumulated Gram matrix without access to the data (streaming).
+    StreamingCholesky,
+    /// Truncated symmetric eigendecomposition of an accumulated, rank-deficient Gram matrix.
+    StreamingEigen,
+    /// Householder QR with column pivoting, full rank.
+    ColPivQr,
+    /// Column-pivoted QR followed by a complete orthogonal decomposition: the
+    /// minimum-norm solution of a rank-deficient problem.
+    CompleteOrthogonal,
+}
+
+/// The ARX structure to identify and the numerical options.
+///
+/// The model is (`gpc.md` §2.1, §2.2, §5.1)
+///
+/// `y(t) = Σᵢ₌₁..ₚ αᵢ y(t−i) + Σᵢ₌₀..ₚ βᵢ u(t−i) + Σᵢ₌₀..ₚ γᵢ d(t−i) + Σᵢ₌₁..ₚ ηᵢ w(t−i)`,
+/// with `w = u ⊗ y_c` (numpy.kron order: `[u₀·y_c; u₁·y_c; …]`) over the coupling outputs
+/// `y_c`. `β₀` and `γ₀` can be switched off.
+///
+/// Build it with [`ArxSpec::new`] and the chained setters; every default is documented on
+/// its setter.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArxSpec {
+    /// ARX order `p` (number of past samples), ≥ 1.
+    pub order: usize,
+    /// Number of measured outputs `m`.
+    pub n_outputs: usize,
+    /// Number of control commands `r_c`.
+    pub n_controls: usize,
+    /// Number of measured disturbances `r_d` (0: implicit-disturbance model).
+    pub n_disturbances: usize,
+    /// Whether `β₀` (direct feed-through of `u(t)` to `y(t)`) is estimated. Default `true`.
+    pub direct_control: bool,
+    /// Whether `γ₀` (direct feed-through of `d(t)` to `y(t)`) is estimated. Default `true`
+    /// (README decision 1).
+    pub direct_disturbance: bool,
+    /// Outputs coupled with the controls in the bilinear terms `w = u ⊗ y_c`; empty for a
+    /// linear model. Default empty.
+    pub bilinear_outputs: Vec<usize>,
+    /// Ridge weight `λ ≥ 0`, dimensionless: the solved problem is
+    /// `min ‖Y − ΘV‖² + λ·N·‖Θ̃‖²` on the internally scaled channels, with `N` the number
+    /// of regression windows. Default `0` (README decision 4: never a silent default).
+    pub ridge: f64,
+    /// Fit an intercept by centring every regressor and target over the regression windows.
+    /// The intercept is kept as the model's `offset`. Default `false` (the report's signals
+    /// are deviations from static equilibrium).
+    pub remove_mean: bool,
+    /// Scale every channel to unit RMS before solving. Exact: coefficients are returned
+    /// unscaled, predictions do not change. Default `true`.
+    pub scale_channels: bool,
+    /// Least-squares method. Default [`LstsqMethod::Auto`].
+    pub method: LstsqMethod,
+    /// Relative rank tolerance: a pivot `|R_kk| ≤ rank_rtol·|R_00|` of the column-pivoted
+    /// QR of the scaled `Vᵀ` counts as zero. Default `1e-11`: well below `1/cond` of the
+    /// ill-conditioned but full-rank data a user may have (up to 1e10), well above the
+    /// `≈ 1e-15` left by rounding in exactly dependent lagged outputs.
+    pub rank_rtol: f64,
+    /// Largest estimated `cond(V)` for which the Gram fast path is used. Default `3e4`:
+    /// with two refinement steps the Gram result is then within the QR-grade bound
+    /// `10·cond(V)·ε·‖Θ‖` even when the 1-norm estimate is off by `√n`.
+    pub gram_cond_limit: f64,
+}
+
+impl ArxSpec {
+    /// A linear ARX spec of order `p` with `n_outputs` outputs, `n_controls` controls, no
+    /// disturbances and every default.
+    ///
+    /// ```
+    /// use gpc_core::ArxSpec;
+    /// let spec = ArxSpec::new(8, 3, 4).disturbances(4);
+    /// assert_eq!(spec.n_regressors(), 96); // the report's explicit model (gpc.md §2.2)
+    /// ```
+    #[must_use]
+    pub fn new(order: usize, n_outputs: usize, n_controls: usize) -> Self {
+        Self {
+            order,
+            n_outputs,
+            n_controls,
+            n_disturbances: 0,
+            direct_control: true,
+            direct_disturbance: true,
+            bilinear_outputs: Vec::new(),
+            ridge: 0.0,
+            remove_mean: false,
+            scale_channels: true,
+            method: LstsqMethod::Auto,
+            rank_rtol: 1e-11,
+            gram_cond_limit: 3e4,
+        }
+    }
+
+    /// Sets the number of measured disturbances.
+    #[must_use]
+    pub fn disturbances(mut self, n: usize) -> Self {
+        self.n_disturbances = n;
+        self
+    }
+
+    /// Sets whether `β₀` is estimated.
+    #[must_use]
+    pub fn direct_control(mut self, on: bool) -> Self {
+        self.direct_control = on;
+        self
+    }
+
+    /// Sets whether `γ₀` is estimated.
+    #[must_use]
+    pub fn direct_disturbance(mut self, on: bool) -> Self {
+        self.direct_disturbance = on;
+        self
+    }
+
+    /// Makes the model bilinear with the given coupling outputs (`S_c` of `gpc.md` §5.1).
+    #[must_use]
+    pub fn bilinear(mut self, coupling_outputs: Vec<usize>) -> Self {
+        self.bilinear_outputs = coupling_outputs;
+        self
+    }
+
+    /// Sets the ridge weight (see [`ArxSpec::ridge`]).
+    #[must_use]
+    pub fn ridge(mut self, lambda: f64) -> Self {
+        self.ridge = lambda;
+        self
+    }
+
+    /// Sets mean removal (see [`ArxSpec::remove_mean`]).
+    #[must_use]
+    pub fn remove_mean(mut self, on: bool) -> Self {
+        self.remove_mean = on;
+        self
+    }
+
+    /// Sets channel scaling (see [`ArxSpec::scale_channels`]).
+    #[must_use]
+    pub fn scale_channels(mut self, on: bool) -> Self {
+        self.scale_channels = on;
+        self
+    }
+
+    /// Sets the least-squares method.
+    #[must_use]
+    pub fn method(mut self, method: LstsqMethod) -> Self {
+        self.method = method;
+        self
+    }
+
+    /// Sets the relative rank tolerance (see [`ArxSpec::rank_rtol`]).
+    #[must_use]
+    pub fn rank_rtol(mut self, rtol: f64) -> Self {
+        self.rank_rtol = rtol;
+        self
+    }
+
+    /// Number of bilinear product channels `r_c · m_c`.
+    #[must_use]
+    pub fn n_bilinear(&self) -> usize {
+        self.n_controls * self.bilinear_outputs.len()
+    }
+
+    /// Number of signal channels in one time slot: `r_c + r_d + m + r_c·m_c`.
+    #[must_use]
+    pub fn n_channels(&self) -> usize {
+        self.n_controls + self.n_disturbances + self.n_outputs + self.n_bilinear()
+    }
+
+    /// Number of regressors `n_V` (rows of `V`, unknowns per output).
+    #[must_use]
+    pub fn n_regressors(&self) -> usize {
+        let direct = if self.direct_control { self.n_controls } else { 0 }
+            + if self.direct_disturbance { self.n_disturbances } else { 0 };
+        direct + self.order * self.n_channels()
+    }
+
+    /// Checks every field.
+    ///
+    /// # Errors
+    /// [`IdentificationError::InvalidOrder`] for `p = 0`, otherwise
+    /// [`IdentificationError::InvalidSpec`] naming the field.
+    pub fn validate(&self) -> Result<(), IdentificationError> {
+        let bad = |field, reason: &str| {
+            Err(IdentificationError::InvalidSpec {
+                field,
+                reason: reason.to_owned(),
+            })
+        };
+        if self.order == 0 {
+            return Err(IdentificationError::InvalidOrder { order: self.order });
+        }
+        if self.n_outputs == 0 {
+            return bad("n_outputs", "must be at least 1");
+        }
+        if self.n_controls == 0 {
+            return bad("n_controls", "must be at least 1");
+        }
+        if let Some(&o) = self.bilinear_outputs.iter().find(|&&o| o >= self.n_outputs) {
+            return Err(IdentificationError::InvalidSpec {
+                field: "bilinear_outputs",
+                reason: format!("names output {o}, but there are only {} outputs", self.n_outputs),
+            });
+        }
+        let mut sorted = self.bilinear_outputs.clone();
+        sorted.sort_unstable();
+        sorted.dedup();
+        if sorted.len() != self.bilinear_outputs.len() {
+            return bad("bilinear_outputs", "lists an output twice");
+        }
+        if !(self.ridge.is_finite() && self.ridge >= 0.0) {
+            return bad("ridge", "must be finite and ≥ 0");
+        }
+        if !(self.rank_rtol.is_finite() && self.rank_rtol > 0.0 && self.rank_rtol < 1.0) {
+            return bad("rank_rtol", "must lie in (0, 1)");
+        }
+        if !(self.gram_cond_limit.is_finite() && self.gram_cond_limit >= 1.0) {
+            return bad("gram_cond_limit", "must be finite and ≥ 1");
+        }
+        Ok(())
+    }
+}
+
+/// Where each slot of the extended regressor lives. Internal layout:
+///
+/// channels in one time slot are `[u (r_c), d (r_d), y (m), w (r_c·m_c)]`; the extended
+/// vector of window `k` is `[z(k−p); …; z(k−1); z(k)]`, oldest first, so that it is a
+/// strided view of the interleaved data; regressors are every channel at lags 1..p plus
+/// `u(k)` (if `β₀`) and `d(k)` (if `γ₀`); targets are `y(k)`.
+#[derive(Debug, Clone)]
+pub(crate) struct Layout {
+    pub p: usize,
+    pub m: usize,
+    pub rc: usize,
+    pub rd: usize,
+    pub coupling: Vec<usize>,
+    /// channels per time slot
+    pub nc: usize,
+    /// extended index of every regressor, in the order of `V`'s rows (gpc.md §2.2 / §5.2)
+    pub regressors: Vec<usize>,
+    /// extended index of every target (y(k))
+    pub targets: Vec<usize>,
+}
+
+impl Layout {
+    pub fn new(spec: &ArxSpec) -> Self {
+        let (p, m, rc, rd) = (spec.order, spec.n_outputs, spec.n_controls, spec.n_disturbances);
+        let nc = spec.n_channels();
+        let ext = |lag: usize, c: usize| (p - lag) * nc + c;
+        let mut regressors = Vec::with_capacity(spec.n_regressors());
+        if spec.direct_control {
+            regressors.extend((0..rc).map(|c| ext(0, c)));
+        }
+        if spec.direct_disturbance {
+            regressors.extend((0..rd).map(|c| ext(0, rc + c)));
+        }
+        for lag in 1..=p {
+            regressors.extend((0..nc).map(|c| ext(lag, c)));
+        }
+        let targets = (0..m).map(|a| ext(0, rc + rd + a)).collect();
+        Self {
+            p,
+            m,
+            rc,
+            rd,
+            coupling: spec.bilinear_outputs.clone(),
+            nc,
+            regressors,
+            targets,
+        }
+    }
+
+    /// Number of entries of the extended vector.
+    pub fn n_ext(&self) -> usize {
+        self.nc * (self.p + 1)
+    }
+
+    /// (lag, channel-in-slot) of an extended index.
+    pub fn lag_channel(&self, ext: usize) -> (usize, usize) {
+        (self.p - ext / self.nc, ext % self.nc)
+    }
+
+    /// The user-facing channel of a channel-in-slot index.
+    pub fn channel(&self, c: usize) -> Channel {
+        let (rc, rd, m) = (self.rc, self.rd, self.m);
+        if c < rc {
+            Channel::Control(c)
+        } else if c < rc + rd {
+            Channel::Disturbance(c - rc)
+        } else if c < rc + rd + m {
+            Channel::Output(c - rc - rd)
+        } else {
+            let k = c - rc - rd - m;
+            let mc = self.coupling.len();
+            Channel::Bilinear {
+                control: k / mc,
+                output: self.coupling[k % mc],
+            }
+        }
+    }
+
+    /// Whether a channel-in-slot index is an input (u, d, w) rather than an output.
+    pub fn is_input(&self, c: usize) -> bool {
+        let y0 = self.rc + self.rd;
+        !(y0..y0 + self.m).contains(&c)
+    }
+}

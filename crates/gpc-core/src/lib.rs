@@ -1,0 +1,14 @@
+//! gpc-core: identification of ARX / observer Markov parameter models and the building
+//! blocks of generalized predictive control. Knows nothing of vehicles.
+//!
+//! Everything is in SI units as given by the caller; the library never rescales what it
+//! returns. Samples are rows, channels are columns.
+
+mod error;
+pub mod ident;
+mod linalg;
+mod model;
+
+pub use error::{Channel, DataArray, IdentificationError};
+pub use ident::{ArxAccumulator, ArxSpec, Experiment, LstsqMethod, SolverUsed, identify};
+pub use model::{ArxCoefficients, ArxModel, FitReport, MODEL_FORMAT, MODEL_FORMAT_VERSION};

@@ -1,0 +1,91 @@
+//! Small dense helpers that faer does not provide: 1-norms and the Hager–Higham estimate
+//! of `‖A⁻¹‖₁` from solves with `A` and `Aᵀ` (LAPACK `dlacon`, Higham 1988).
+
+use faer::{Mat, MatMut, MatRef};
+
+/// `‖A‖₁`: the largest absolute column sum.
+pub(crate) fn norm1(a: MatRef<'_, f64>) -> f64 {
+    (0..a.ncols())
+        .map(|j| a.col(j).iter().map(|v| v.abs()).sum::<f64>())
+        .fold(0.0, f64::max)
+}
+
+/// Estimates `‖A⁻¹‖₁` for an `n × n` matrix given in-place solvers `x ← A⁻¹x` and
+/// `x ← A⁻ᵀx`. A lower bound that is almost always within a factor 3 of the truth; the
+/// alternating-sign vector of Higham guards the cases where the iteration stalls.
+pub(crate) fn inv_norm1_estimate(
+    n: usize,
+    mut solve: impl FnMut(MatMut<'_, f64>),
+    mut solve_t: impl FnMut(MatMut<'_, f64>),
+) -> f64 {
+    if n == 0 {
+        return 0.0;
+    }
+    let mut x = Mat::<f64>::from_fn(n, 1, |_, _| 1.0 / n as f64);
+    let mut estimate = 0.0;
+    let mut last_j = usize::MAX;
+    for iter in 0..5 {
+        solve(x.as_mut());
+        let norm: f64 = x.col(0).iter().map(|v| v.abs()).sum();
+        if !norm.is_finite() {
+            return f64::INFINITY;
+        }
+        if iter > 0 && norm <= estimate {
+            break;
+        }
+        estimate = norm;
+        let mut xi = Mat::<f64>::from_fn(n, 1, |i, _| if x[(i, 0)] >= 0.0 { 1.0 } else { -1.0 });
+        solve_t(xi.as_mut());
+        let (j, zj) = (0..n)
+            .map(|i| (i, xi[(i, 0)].abs()))
+            .fold((0, -1.0), |best, cur| if cur.1 > best.1 { cur } else { best });
+        let ztx: f64 = (0..n).map(|i| xi[(i, 0)] * x[(i, 0)]).sum();
+        if iter > 0 && (zj <= ztx.abs() || j == last_j) {
+            break;
+        }
+        last_j = j;
+        x = Mat::<f64>::zeros(n, 1);
+        x[(j, 0)] = 1.0;
+    }
+    // Higham's extra test vector.
+    let mut alt = Mat::<f64>::from_fn(n, 1, |i, _| {
+        let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
+        sign * (1.0 + i as f64 / (n.max(2) - 1) as f64)
+    });
+    solve(alt.as_mut());
+    let alt_norm: f64 = alt.col(0).iter().map(|v| v.abs()).sum::<f64>() * 2.0 / (3.0 * n as f64);
+    if !alt_norm.is_finite() {
+        return f64::INFINITY;
+    }
+    estimate.max(alt_norm)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::linalg::solvers::{DenseSolveCore, Solve};
+
+    #[test]
+    fn estimate_matches_exact_inverse_norm_on_small_matrices() {
+        // A fixed ill-conditioned matrix: Hilbert 6×6, ‖H⁻¹‖₁ = 2.9e7 (exact inverse known).
+        let n = 6;
+        let h = Mat::<f64>::from_fn(n, n, |i, j| 1.0 / (i + j + 1) as f64);
+        let lu = h.partial_piv_lu();
+        let exact = norm1(lu.inverse().as_ref());
+        let est = inv_norm1_estimate(
+            n,
+            |x| {
+                let s = lu.solve(x.as_ref());
+                let mut x = x;
+                x.copy_from(&s);
+            },
+            |x| {
+                let s = lu.solve_transpose(x.as_ref());
+                let mut x = x;
+                x.copy_from(&s);
+            },
+        );
+        assert!(est <= exact * (1.0 + 1e-8), "estimate {est} exceeds exact {exact}");
+        assert!(est >= exact / 3.0, "estimate {est} far below exact {exact}");
+    }
+}
