@@ -41,7 +41,14 @@ impl StateSpace {
     /// A random stable plant: `A = Q diag-block Qᵀ`-like, built as a random matrix scaled
     /// to spectral radius at most `radius` (checked by power iteration on `AᵀA`, i.e. the
     /// spectral norm, which bounds the radius).
-    pub fn random(rng: &mut ChaCha8Rng, n: usize, m: usize, rc: usize, rd: usize, radius: f64) -> Self {
+    pub fn random(
+        rng: &mut ChaCha8Rng,
+        n: usize,
+        m: usize,
+        rc: usize,
+        rd: usize,
+        radius: f64,
+    ) -> Self {
         let mut a = gaussian(rng, n, n);
         let norm = spectral_norm(&a);
         a *= faer::Scale(radius / norm);
@@ -103,4 +110,74 @@ pub fn spectral_norm(a: &Mat<f64>) -> f64 {
 /// A uniform draw from `[lo, hi)`.
 pub fn draw_uniform(rng: &mut ChaCha8Rng, lo: f64, hi: f64) -> f64 {
     rng.random_range(lo..hi)
+}
+
+/// The regressor of `gpc.md` §2.2, built directly from its definition: one row per window
+/// `k = p … L−1`, `[u(k); d(k); u(k−1); d(k−1); y(k−1); …; u(k−p); d(k−p); y(k−p)]`
+/// (the current terms only when asked for). Returns `(Vᵀ, Y)` with `Y` the targets `y(k)`.
+#[must_use]
+pub fn regressor_matrix(
+    u: &Mat<f64>,
+    y: &Mat<f64>,
+    d: Option<&Mat<f64>>,
+    p: usize,
+    direct_u: bool,
+    direct_d: bool,
+) -> (Mat<f64>, Mat<f64>) {
+    let len = y.nrows();
+    let mut rows: Vec<Vec<f64>> = Vec::new();
+    for k in p..len {
+        let mut row = Vec::new();
+        if direct_u {
+            row.extend((0..u.ncols()).map(|c| u[(k, c)]));
+        }
+        if let (true, Some(d)) = (direct_d, d) {
+            row.extend((0..d.ncols()).map(|c| d[(k, c)]));
+        }
+        for i in 1..=p {
+            row.extend((0..u.ncols()).map(|c| u[(k - i, c)]));
+            if let Some(d) = d {
+                row.extend((0..d.ncols()).map(|c| d[(k - i, c)]));
+            }
+            row.extend((0..y.ncols()).map(|c| y[(k - i, c)]));
+        }
+        rows.push(row);
+    }
+    let n = rows[0].len();
+    let vt = Mat::from_fn(rows.len(), n, |i, j| rows[i][j]);
+    let targets = Mat::from_fn(len - p, y.ncols(), |i, a| y[(i + p, a)]);
+    (vt, targets)
+}
+
+/// The parameter matrix `P = [β₀ γ₀ | β₁ γ₁ α₁ | … | β_p γ_p α_p]` (`gpc.md` §2.2) of a
+/// linear model, read through its public accessors, in the order of [`regressor_matrix`].
+#[must_use]
+pub fn parameter_matrix(model: &gpc_core::ArxModel, direct_u: bool, direct_d: bool) -> Mat<f64> {
+    let m = model.n_outputs();
+    let mut cols: Vec<Vec<f64>> = Vec::new();
+    let mut push = |mat: faer::MatRef<'_, f64>| {
+        for j in 0..mat.ncols() {
+            cols.push((0..m).map(|a| mat[(a, j)]).collect());
+        }
+    };
+    if direct_u {
+        push(model.beta(0));
+    }
+    if direct_d && let Some(g) = model.gamma(0) {
+        push(g);
+    }
+    for i in 1..=model.order() {
+        push(model.beta(i));
+        if let Some(g) = model.gamma(i) {
+            push(g);
+        }
+        push(model.alpha(i));
+    }
+    Mat::from_fn(m, cols.len(), |a, j| cols[j][a])
+}
+
+/// Relative Frobenius difference `‖a − b‖ / ‖b‖`.
+#[must_use]
+pub fn rel_diff(a: &Mat<f64>, b: &Mat<f64>) -> f64 {
+    (a - b).norm_l2() / b.norm_l2().max(f64::MIN_POSITIVE)
 }

@@ -117,7 +117,9 @@ pub enum IdentificationError {
         order: usize,
     },
     /// NaN or ±inf in the data.
-    #[error("non-finite value {value} in {array} of experiment {experiment} at row {row}, column {column}")]
+    #[error(
+        "non-finite value {value} in {array} of experiment {experiment} at row {row}, column {column}"
+    )]
     NonFinite {
         /// The array holding it.
         array: DataArray,

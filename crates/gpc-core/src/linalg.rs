@@ -38,7 +38,10 @@ pub(crate) fn inv_norm1_estimate(
         solve_t(xi.as_mut());
         let (j, zj) = (0..n)
             .map(|i| (i, xi[(i, 0)].abs()))
-            .fold((0, -1.0), |best, cur| if cur.1 > best.1 { cur } else { best });
+            .fold(
+                (0, -1.0),
+                |best, cur| if cur.1 > best.1 { cur } else { best },
+            );
         let ztx: f64 = (0..n).map(|i| xi[(i, 0)] * x[(i, 0)]).sum();
         if iter > 0 && (zj <= ztx.abs() || j == last_j) {
             break;
@@ -85,7 +88,10 @@ mod tests {
                 x.copy_from(&s);
             },
         );
-        assert!(est <= exact * (1.0 + 1e-8), "estimate {est} exceeds exact {exact}");
+        assert!(
+            est <= exact * (1.0 + 1e-8),
+            "estimate {est} exceeds exact {exact}"
+        );
         assert!(est >= exact / 3.0, "estimate {est} far below exact {exact}");
     }
 }

@@ -1,9 +1,9 @@
 //! The identified ARX model: coefficients, predictions and its versioned file format.
 
+use crate::Experiment;
 use crate::error::IdentificationError;
 use crate::ident::data::check_experiment;
 use crate::ident::spec::SolverUsed;
-use crate::Experiment;
 use faer::{Mat, MatRef};
 use serde::{Deserialize, Serialize};
 
@@ -113,18 +113,28 @@ impl ArxModel {
             return Err(coef_error("α has no rows".into()));
         }
         if c.beta.len() != p + 1 {
-            return Err(coef_error(format!("{} β matrices given, order {p} needs {}", c.beta.len(), p + 1)));
+            return Err(coef_error(format!(
+                "{} β matrices given, order {p} needs {}",
+                c.beta.len(),
+                p + 1
+            )));
         }
         let rc = c.beta[0].ncols();
         let rd = c.gamma.first().map_or(0, Mat::ncols);
         if !c.gamma.is_empty() && c.gamma.len() != p + 1 {
-            return Err(coef_error(format!("{} γ matrices given, order {p} needs {}", c.gamma.len(), p + 1)));
+            return Err(coef_error(format!(
+                "{} γ matrices given, order {p} needs {}",
+                c.gamma.len(),
+                p + 1
+            )));
         }
         if let Some(&o) = c.coupling.iter().find(|&&o| o >= m) {
             return Err(coef_error(format!("coupling output {o} ≥ m = {m}")));
         }
         let nw = rc * c.coupling.len();
-        if (c.coupling.is_empty() && !c.eta.is_empty()) || (!c.coupling.is_empty() && c.eta.len() != p) {
+        if (c.coupling.is_empty() && !c.eta.is_empty())
+            || (!c.coupling.is_empty() && c.eta.len() != p)
+        {
             return Err(coef_error(format!(
                 "{} η matrices for {} coupling outputs at order {p}",
                 c.eta.len(),
@@ -140,8 +150,14 @@ impl ArxModel {
                         mat.ncols()
                     )));
                 }
-                if let Some(v) = mat.col_iter().flat_map(|col| col.iter().copied()).find(|v| !v.is_finite()) {
-                    return Err(coef_error(format!("{name}[{i}] holds the non-finite value {v}")));
+                if let Some(v) = mat
+                    .col_iter()
+                    .flat_map(|col| col.iter().copied())
+                    .find(|v| !v.is_finite())
+                {
+                    return Err(coef_error(format!(
+                        "{name}[{i}] holds the non-finite value {v}"
+                    )));
                 }
             }
             Ok(())
@@ -206,7 +222,11 @@ impl ArxModel {
     /// If `i` is outside `1..=p`.
     #[must_use]
     pub fn alpha(&self, i: usize) -> MatRef<'_, f64> {
-        assert!((1..=self.order()).contains(&i), "α index {i} outside 1..={}", self.order());
+        assert!(
+            (1..=self.order()).contains(&i),
+            "α index {i} outside 1..={}",
+            self.order()
+        );
         self.alpha[i - 1].as_ref()
     }
 
@@ -225,7 +245,11 @@ impl ArxModel {
     /// If `i > p`.
     #[must_use]
     pub fn gamma(&self, i: usize) -> Option<MatRef<'_, f64>> {
-        assert!(i <= self.order(), "γ index {i} outside 0..={}", self.order());
+        assert!(
+            i <= self.order(),
+            "γ index {i} outside 0..={}",
+            self.order()
+        );
         self.gamma.get(i).map(Mat::as_ref)
     }
 
@@ -235,7 +259,11 @@ impl ArxModel {
     /// If `i` is outside `1..=p`.
     #[must_use]
     pub fn eta(&self, i: usize) -> Option<MatRef<'_, f64>> {
-        assert!((1..=self.order()).contains(&i), "η index {i} outside 1..={}", self.order());
+        assert!(
+            (1..=self.order()).contains(&i),
+            "η index {i} outside 1..={}",
+            self.order()
+        );
         self.eta.get(i - 1).map(Mat::as_ref)
     }
 
@@ -326,7 +354,11 @@ impl ArxModel {
         self.evaluate(data, true)
     }
 
-    fn evaluate(&self, data: &Experiment<'_>, free_run: bool) -> Result<Mat<f64>, IdentificationError> {
+    fn evaluate(
+        &self,
+        data: &Experiment<'_>,
+        free_run: bool,
+    ) -> Result<Mat<f64>, IdentificationError> {
         let (m, rc, rd) = (self.n_outputs(), self.n_controls(), self.n_disturbances());
         check_experiment(0, data, m, rc, rd)?;
         let p = self.order();
@@ -354,7 +386,13 @@ impl ArxModel {
                     if i == 0 {
                         continue;
                     }
-                    let past = |b: usize| if free_run { out[(t, b)] } else { data.y[(t, b)] };
+                    let past = |b: usize| {
+                        if free_run {
+                            out[(t, b)]
+                        } else {
+                            data.y[(t, b)]
+                        }
+                    };
                     for b in 0..m {
                         acc += self.alpha[i - 1][(a, b)] * past(b);
                     }
@@ -377,7 +415,10 @@ fn impulse_response(alpha: &[Mat<f64>], input: &[Mat<f64>], count: usize) -> Vec
     let p = alpha.len();
     let mut h: Vec<Mat<f64>> = Vec::with_capacity(count);
     for k in 0..count {
-        let mut hk = input.get(k).cloned().unwrap_or_else(|| Mat::zeros(input[0].nrows(), input[0].ncols()));
+        let mut hk = input
+            .get(k)
+            .cloned()
+            .unwrap_or_else(|| Mat::zeros(input[0].nrows(), input[0].ncols()));
         for i in 1..=p.min(k) {
             hk += &alpha[i - 1] * &h[k - i];
         }
@@ -392,12 +433,17 @@ pub const MODEL_FORMAT: &str = "ridectl.arx-model";
 pub const MODEL_FORMAT_VERSION: u32 = 1;
 
 fn to_rows(m: &Mat<f64>) -> Vec<Vec<f64>> {
-    (0..m.nrows()).map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect()).collect()
+    (0..m.nrows())
+        .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect())
+        .collect()
 }
 
 fn from_rows(name: &str, i: usize, rows: &[Vec<f64>], ncols: usize) -> Result<Mat<f64>, String> {
     if let Some(r) = rows.iter().position(|r| r.len() != ncols) {
-        return Err(format!("{name}[{i}] row {r} has {} entries, expected {ncols}", rows[r].len()));
+        return Err(format!(
+            "{name}[{i}] row {r} has {} entries, expected {ncols}",
+            rows[r].len()
+        ));
     }
     Ok(Mat::from_fn(rows.len(), ncols, |a, b| rows[a][b]))
 }
@@ -447,7 +493,10 @@ impl<'de> Deserialize<'de> for ArxModel {
         use serde::de::Error;
         let f = ArxModelFile::deserialize(d)?;
         if f.format != MODEL_FORMAT {
-            return Err(D::Error::custom(format!("format is {:?}, expected {MODEL_FORMAT:?}", f.format)));
+            return Err(D::Error::custom(format!(
+                "format is {:?}, expected {MODEL_FORMAT:?}",
+                f.format
+            )));
         }
         if f.version != MODEL_FORMAT_VERSION {
             return Err(D::Error::custom(format!(

@@ -120,7 +120,11 @@ pub(crate) fn check_experiment(
             shape(DataArray::D, "rows", len, d.nrows())?;
         }
     }
-    let arrays = [(DataArray::U, Some(exp.u)), (DataArray::Y, Some(exp.y)), (DataArray::D, exp.d)];
+    let arrays = [
+        (DataArray::U, Some(exp.u)),
+        (DataArray::Y, Some(exp.y)),
+        (DataArray::D, exp.d),
+    ];
     for (array, mat) in arrays {
         let Some(mat) = mat else { continue };
         for column in 0..mat.ncols() {
@@ -157,7 +161,10 @@ pub(crate) struct Prepared {
 impl Prepared {
     /// Number of regression windows over all experiments.
     pub fn windows(&self, p: usize) -> usize {
-        self.segments.iter().map(|&(_, len)| len.saturating_sub(p)).sum()
+        self.segments
+            .iter()
+            .map(|&(_, len)| len.saturating_sub(p))
+            .sum()
     }
 }
 
@@ -243,7 +250,11 @@ pub(crate) fn prepare(
     for s in &mut scale {
         let rms = (*s / samples as f64).sqrt();
         // An all-zero channel keeps scale 1; the excitation check names it if it matters.
-        *s = if spec.scale_channels && rms > 0.0 { rms } else { 1.0 };
+        *s = if spec.scale_channels && rms > 0.0 {
+            rms
+        } else {
+            1.0
+        };
     }
     for row in z.chunks_exact_mut(nc) {
         for ((v, mu), s) in row.iter_mut().zip(&mean).zip(&scale) {

@@ -62,8 +62,16 @@ pub(crate) fn assemble(
     let y0 = rc + rd;
     let mut alpha = vec![Mat::<f64>::zeros(m, m); p];
     let mut beta = vec![Mat::<f64>::zeros(m, rc); p + 1];
-    let mut gamma = if rd > 0 { vec![Mat::<f64>::zeros(m, rd); p + 1] } else { Vec::new() };
-    let mut eta = if nw > 0 { vec![Mat::<f64>::zeros(m, nw); p] } else { Vec::new() };
+    let mut gamma = if rd > 0 {
+        vec![Mat::<f64>::zeros(m, rd); p + 1]
+    } else {
+        Vec::new()
+    };
+    let mut eta = if nw > 0 {
+        vec![Mat::<f64>::zeros(m, nw); p]
+    } else {
+        Vec::new()
+    };
     let mut offset = vec![0.0; m];
     for a in 0..m {
         let sy = scale[y0 + a];

@@ -106,9 +106,13 @@ pub(crate) fn cholesky(a: MatRef<'_, f64>, shift: f64) -> Option<Mat<f64>> {
     for i in 0..n {
         l[(i, i)] += shift;
     }
-    let mut mem = MemBuffer::new(faer::linalg::cholesky::llt::factor::cholesky_in_place_scratch::<
-        f64,
-    >(n, Par::Seq, Default::default()));
+    let mut mem = MemBuffer::new(
+        faer::linalg::cholesky::llt::factor::cholesky_in_place_scratch::<f64>(
+            n,
+            Par::Seq,
+            Default::default(),
+        ),
+    );
     cholesky_in_place(
         l.as_mut(),
         Default::default(),
@@ -293,7 +297,11 @@ pub(crate) fn intercept(tgt_mean: &[f64], reg_mean: &[f64], theta: MatRef<'_, f6
 
 /// The explicit regressor matrix `Vᵀ` (windows × n_V) and targets (windows × m), centred
 /// over the windows when mean removal is on.
-fn explicit_system(layout: &Layout, prep: &Prepared, centre: bool) -> (Mat<f64>, Mat<f64>, Vec<f64>, Vec<f64>) {
+fn explicit_system(
+    layout: &Layout,
+    prep: &Prepared,
+    centre: bool,
+) -> (Mat<f64>, Mat<f64>, Vec<f64>, Vec<f64>) {
     let (nc, p) = (layout.nc, layout.p);
     let windows = prep.windows(p);
     let mut phi = Mat::<f64>::zeros(windows, layout.regressors.len());
@@ -340,7 +348,9 @@ fn pivot_rank(r: MatRef<'_, f64>, rtol: f64) -> usize {
     if r00 == 0.0 {
         return 0;
     }
-    (0..size).take_while(|&k| r[(k, k)].abs() > rtol * r00).count()
+    (0..size)
+        .take_while(|&k| r[(k, k)].abs() > rtol * r00)
+        .count()
 }
 
 /// 1-norm condition estimate of the leading `k × k` block of an upper-triangular `R`.
@@ -399,8 +409,17 @@ fn qr_path(
     };
     // Residuals from the data.
     let mut res = y.clone();
-    matmul(res.as_mut(), Accum::Add, phi.as_ref(), theta.as_ref(), -1.0, Par::Seq);
-    let rss = (0..m).map(|a| res.col(a).iter().map(|v| v * v).sum()).collect();
+    matmul(
+        res.as_mut(),
+        Accum::Add,
+        phi.as_ref(),
+        theta.as_ref(),
+        -1.0,
+        Par::Seq,
+    );
+    let rss = (0..m)
+        .map(|a| res.col(a).iter().map(|v| v * v).sum())
+        .collect();
     let intercept = intercept(&tgt_mean, &reg_mean, theta.as_ref());
     Ok(Solution {
         theta,

@@ -192,8 +192,15 @@ impl ArxSpec {
     /// Number of regressors `n_V` (rows of `V`, unknowns per output).
     #[must_use]
     pub fn n_regressors(&self) -> usize {
-        let direct = if self.direct_control { self.n_controls } else { 0 }
-            + if self.direct_disturbance { self.n_disturbances } else { 0 };
+        let direct = if self.direct_control {
+            self.n_controls
+        } else {
+            0
+        } + if self.direct_disturbance {
+            self.n_disturbances
+        } else {
+            0
+        };
         direct + self.order * self.n_channels()
     }
 
@@ -221,7 +228,10 @@ impl ArxSpec {
         if let Some(&o) = self.bilinear_outputs.iter().find(|&&o| o >= self.n_outputs) {
             return Err(IdentificationError::InvalidSpec {
                 field: "bilinear_outputs",
-                reason: format!("names output {o}, but there are only {} outputs", self.n_outputs),
+                reason: format!(
+                    "names output {o}, but there are only {} outputs",
+                    self.n_outputs
+                ),
             });
         }
         let mut sorted = self.bilinear_outputs.clone();
@@ -266,7 +276,12 @@ pub(crate) struct Layout {
 
 impl Layout {
     pub fn new(spec: &ArxSpec) -> Self {
-        let (p, m, rc, rd) = (spec.order, spec.n_outputs, spec.n_controls, spec.n_disturbances);
+        let (p, m, rc, rd) = (
+            spec.order,
+            spec.n_outputs,
+            spec.n_controls,
+            spec.n_disturbances,
+        );
         let nc = spec.n_channels();
         let ext = |lag: usize, c: usize| (p - lag) * nc + c;
         let mut regressors = Vec::with_capacity(spec.n_regressors());

@@ -163,7 +163,9 @@ impl ArxAccumulator {
             for j in 0..n_ext {
                 let xj = x[j];
                 let col = self.gram.col_mut(j);
-                let col = col.try_as_col_major_mut().expect("owned Mat columns are contiguous");
+                let col = col
+                    .try_as_col_major_mut()
+                    .expect("owned Mat columns are contiguous");
                 let col = col.as_slice_mut();
                 for i in j..n_ext {
                     col[i] = lambda * col[i] + x[i] * xj;
@@ -234,15 +236,27 @@ impl ArxAccumulator {
         let n_ext = layout.n_ext();
         let scale: Vec<f64> = (0..nc)
             .map(|c| {
-                let mean = if spec.remove_mean { self.chan_sum[c] / self.chan_weight } else { 0.0 };
+                let mean = if spec.remove_mean {
+                    self.chan_sum[c] / self.chan_weight
+                } else {
+                    0.0
+                };
                 let var = self.chan_sumsq[c] / self.chan_weight - mean * mean;
                 let rms = var.max(0.0).sqrt();
-                if spec.scale_channels && rms > 0.0 { rms } else { 1.0 }
+                if spec.scale_channels && rms > 0.0 {
+                    rms
+                } else {
+                    1.0
+                }
             })
             .collect();
         let s = |e: usize| scale[e % nc];
         let gram = Mat::from_fn(n_ext, n_ext, |i, j| {
-            let v = if i >= j { self.gram[(i, j)] } else { self.gram[(j, i)] };
+            let v = if i >= j {
+                self.gram[(i, j)]
+            } else {
+                self.gram[(j, i)]
+            };
             v / (s(i) * s(j))
         });
         let sums: Vec<f64> = (0..n_ext).map(|e| self.sums[e] / s(e)).collect();
@@ -264,9 +278,11 @@ impl ArxAccumulator {
             for i in 0..n {
                 a[(i, i)] += shift;
             }
-            let evd = a
-                .self_adjoint_eigen(Side::Lower)
-                .map_err(|_| IdentificationError::Numerical { what: "eigendecomposition of the Gram matrix" })?;
+            let evd =
+                a.self_adjoint_eigen(Side::Lower)
+                    .map_err(|_| IdentificationError::Numerical {
+                        what: "eigendecomposition of the Gram matrix",
+                    })?;
             let vals: Vec<f64> = evd.S().column_vector().iter().copied().collect();
             let vmax = vals.iter().copied().fold(0.0, f64::max);
             let tol = gram_rank_tol(n) * vmax;
@@ -282,7 +298,12 @@ impl ArxAccumulator {
                     }
                 }
             }
-            (theta, keep.len(), (vmax / vmin).sqrt(), SolverUsed::StreamingEigen)
+            (
+                theta,
+                keep.len(),
+                (vmax / vmin).sqrt(),
+                SolverUsed::StreamingEigen,
+            )
         };
         let rss = (0..m)
             .map(|a| {
@@ -324,10 +345,14 @@ impl ArxAccumulator {
         let tol = gram_rank_tol(k) * dmax;
         let mut rank = 0;
         while rank < k {
-            let (piv, dpiv) = (rank..k)
-                .map(|i| (i, g[(i, i)]))
-                .fold((rank, f64::NEG_INFINITY), |b, c| if c.1 > b.1 { c } else { b });
-            if !(dpiv > tol) {
+            let (piv, dpiv) =
+                (rank..k)
+                    .map(|i| (i, g[(i, i)]))
+                    .fold(
+                        (rank, f64::NEG_INFINITY),
+                        |b, c| if c.1 > b.1 { c } else { b },
+                    );
+            if dpiv.is_nan() || dpiv <= tol {
                 break;
             }
             // Symmetric swap of rows/columns `rank` and `piv`.
@@ -365,6 +390,10 @@ impl ArxAccumulator {
                 channels.push(ch);
             }
         }
-        Err(IdentificationError::InsufficientExcitation { channels, rank, needed: k })
+        Err(IdentificationError::InsufficientExcitation {
+            channels,
+            rank,
+            needed: k,
+        })
     }
 }
