@@ -159,3 +159,49 @@ fn channel_list(channels: &[Channel]) -> String {
     let names: Vec<String> = channels.iter().map(ToString::to_string).collect();
     names.join(", ")
 }
+
+/// Errors of controller design and of the runtime controllers.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ControlError {
+    /// A design setting is out of range.
+    #[error("invalid controller setting {field}: {reason}")]
+    InvalidSettings {
+        /// The offending setting.
+        field: &'static str,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A signal passed to `step` has the wrong length.
+    #[error("{signal} has {found} entries, expected {expected}")]
+    DimensionMismatch {
+        /// Which signal.
+        signal: &'static str,
+        /// Entries the controller expects.
+        expected: usize,
+        /// Entries given.
+        found: usize,
+    },
+    /// A signal passed to `step` holds NaN or ±inf.
+    #[error("{signal}[{index}] is not finite ({value})")]
+    NonFinite {
+        /// Which signal.
+        signal: &'static str,
+        /// Index of the bad entry.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// The model does not fit the requested variant (for example preview without measured
+    /// disturbances).
+    #[error("model and variant do not fit: {reason}")]
+    Incompatible {
+        /// Why.
+        reason: String,
+    },
+    /// A loaded gain file is malformed.
+    #[error("invalid gain file: {reason}")]
+    InvalidExport {
+        /// What is wrong.
+        reason: String,
+    },
+}

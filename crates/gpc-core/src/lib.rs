@@ -4,11 +4,12 @@
 //! Everything is in SI units as given by the caller; the library never rescales what it
 //! returns. Samples are rows, channels are columns.
 
+pub mod control;
 mod error;
 pub mod ident;
 mod linalg;
 mod model;
 
-pub use error::{Channel, DataArray, IdentificationError};
+pub use error::{Channel, ControlError, DataArray, IdentificationError};
 pub use ident::{ArxAccumulator, ArxSpec, Experiment, LstsqMethod, SolverUsed, identify};
 pub use model::{ArxCoefficients, ArxModel, FitReport, MODEL_FORMAT, MODEL_FORMAT_VERSION};

@@ -1,0 +1,176 @@
+//! The unconstrained GPC law: `u_f = K (B u_p + A y_p + G d_p + Γ d_f)` with
+//! `K = −(TᵀQT + R)⁻¹ TᵀQ` (`gpc.md` §4).
+
+use super::prediction::PredictionMatrices;
+use super::settings::{GpcSettings, Variant, weight_factor};
+use crate::error::ControlError;
+use crate::model::ArxModel;
+use faer::Mat;
+use faer::linalg::solvers::SolveLstsq;
+
+/// The designed gains of a GPC controller in receding-horizon ARX form (`gpc.md` §4.3):
+///
+/// `u(t) = α_c y_p + β_c u_p + γ_c d_p + δ_c d_f`
+///
+/// with the past vectors oldest first (`y_p = [y(t−p); …; y(t−1)]`) and
+/// `d_f = [d(t); …; d(t+h_d−1)]`. For the implicit variant `γ_c` and `δ_c` are empty;
+/// for the explicit variant `δ_c` is empty.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GpcGains {
+    /// Settings the gains were designed with.
+    pub settings: GpcSettings,
+    /// ARX order `p`.
+    pub order: usize,
+    /// Outputs `m`.
+    pub n_outputs: usize,
+    /// Controls `r_c`.
+    pub n_controls: usize,
+    /// Disturbances `r_d` used by the law (0 for the implicit variant).
+    pub n_disturbances: usize,
+    /// The prediction matrices.
+    pub prediction: PredictionMatrices,
+    /// Full-horizon gain `K = −(TᵀQT + R)⁻¹TᵀQ`, `h_c·r_c × h_p·m`.
+    pub k: Mat<f64>,
+    /// `H = TᵀQT + R`, `h_c·r_c × h_c·r_c` (the QP Hessian up to a factor 2).
+    pub h: Mat<f64>,
+    /// `Q = I ⊗ Q₁`, `h_p·m × h_p·m`.
+    pub q: Mat<f64>,
+    /// `R = I ⊗ R₁`, `h_c·r_c × h_c·r_c`.
+    pub r: Mat<f64>,
+    /// `α_c = K₁A`, `r_c × p·m`.
+    pub alpha_c: Mat<f64>,
+    /// `β_c = K₁B`, `r_c × p·r_c`.
+    pub beta_c: Mat<f64>,
+    /// `γ_c = K₁G`, `r_c × p·r_d`.
+    pub gamma_c: Mat<f64>,
+    /// `δ_c = K₁Γ`, `r_c × h_d·r_d` (preview only).
+    pub delta_c: Mat<f64>,
+}
+
+/// Block-diagonal `I_k ⊗ w`.
+pub(crate) fn kron_eye(k: usize, w: &Mat<f64>) -> Mat<f64> {
+    let n = w.nrows();
+    let mut out = Mat::<f64>::zeros(k * n, k * n);
+    for b in 0..k {
+        out.as_mut().submatrix_mut(b * n, b * n, n, n).copy_from(w);
+    }
+    out
+}
+
+impl GpcGains {
+    /// Designs the controller.
+    ///
+    /// `K` is computed from the QR factorisation of the stacked least-squares matrix
+    /// `[Q^½T; R^½]`, not from `TᵀQT + R`: at the report's sizes `TᵀQT` has rank
+    /// `≤ h_p·m = 24 < h_c·r_c = 32`, so only `R` (about 1e-7 with forces in N) keeps the
+    /// problem regular, and forming `H` would square its condition number.
+    ///
+    /// ```
+    /// use faer::mat;
+    /// use gpc_core::{ArxCoefficients, ArxModel};
+    /// use gpc_core::control::{GpcGains, GpcSettings, Variant, Weight};
+    /// let model = ArxModel::from_coefficients(ArxCoefficients {
+    ///     alpha: vec![mat![[1.5]], mat![[-0.7]]],
+    ///     beta: vec![mat![[0.5]], mat![[1.0]], mat![[0.25]]],
+    ///     gamma: vec![], eta: vec![], coupling: vec![], offset: vec![0.0],
+    /// })?;
+    /// let s = GpcSettings::default().variant(Variant::Implicit).horizons(3, 3, 0)
+    ///     .q1(Weight::Scalar(1.0)).r1_scalar(0.1);
+    /// let g = GpcGains::new(&model, &s)?;
+    /// assert!((g.k[(0, 0)] + 0.332361).abs() < 1e-6); // gpc.md §4.6
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    ///
+    /// # Errors
+    /// Invalid horizons or weights, or a variant that needs disturbances the model lacks.
+    pub fn new(model: &ArxModel, settings: &GpcSettings) -> Result<Self, ControlError> {
+        let mut horizons = settings.horizons;
+        let (m, rc) = (model.n_outputs(), model.n_controls());
+        let rd_model = model.n_disturbances();
+        if settings.variant != Variant::Implicit && rd_model == 0 {
+            return Err(ControlError::Incompatible {
+                reason: format!(
+                    "the {:?} variant needs a model with measured disturbances; this one has none",
+                    settings.variant
+                ),
+            });
+        }
+        if settings.variant != Variant::Preview {
+            horizons.preview = 0;
+        }
+        let pm = PredictionMatrices::new(model, horizons)?;
+        let (hp, hc) = (horizons.prediction, horizons.control);
+        let q1 = settings.q1.to_matrix("q1", m)?;
+        let r1 = settings.r1.to_matrix("r1", rc)?;
+        let fq = kron_eye(hp, &weight_factor(&q1, "q1", false)?);
+        let fr = kron_eye(hc, &weight_factor(&r1, "r1", true)?);
+        let n = hc * rc;
+        let rows = hp * m;
+        let mut stacked = Mat::<f64>::zeros(rows + n, n);
+        stacked.as_mut().subrows_mut(0, rows).copy_from(&fq * &pm.t);
+        stacked.as_mut().subrows_mut(rows, n).copy_from(&fr);
+        let mut rhs = Mat::<f64>::zeros(rows + n, rows);
+        rhs.as_mut().subrows_mut(0, rows).copy_from(&fq);
+        let x = stacked.qr().solve_lstsq(&rhs);
+        let k = -x;
+        let q = kron_eye(hp, &q1);
+        let r = kron_eye(hc, &r1);
+        let h = pm.t.transpose() * &q * &pm.t + &r;
+        let k1 = k.as_ref().subrows(0, rc);
+        let alpha_c = k1 * &pm.a;
+        let beta_c = k1 * &pm.b;
+        let (rd, gamma_c, delta_c) = match settings.variant {
+            Variant::Implicit => (0, Mat::zeros(rc, 0), Mat::zeros(rc, 0)),
+            Variant::Explicit => (rd_model, k1 * &pm.g, Mat::zeros(rc, 0)),
+            Variant::Preview => (rd_model, k1 * &pm.g, k1 * &pm.gamma),
+        };
+        let mut settings = settings.clone();
+        settings.horizons = horizons;
+        Ok(Self {
+            settings,
+            order: model.order(),
+            n_outputs: m,
+            n_controls: rc,
+            n_disturbances: rd,
+            prediction: pm,
+            k,
+            h,
+            q,
+            r,
+            alpha_c,
+            beta_c,
+            gamma_c,
+            delta_c,
+        })
+    }
+
+    /// Preview samples `h_d` the law uses (0 unless preview).
+    #[must_use]
+    pub fn preview(&self) -> usize {
+        self.delta_c
+            .ncols()
+            .checked_div(self.n_disturbances)
+            .unwrap_or(0)
+    }
+
+    /// The free response `f = B u_p + A y_p [+ G d_p + Γ d_f]` of the prediction for the
+    /// given oldest-first past vectors (and future disturbances for preview).
+    #[must_use]
+    pub fn free_response(
+        &self,
+        u_p: &Mat<f64>,
+        y_p: &Mat<f64>,
+        d_p: &Mat<f64>,
+        d_f: &Mat<f64>,
+    ) -> Mat<f64> {
+        let pm = &self.prediction;
+        let mut f = &pm.b * u_p + &pm.a * y_p;
+        if self.n_disturbances > 0 {
+            f += &pm.g * d_p;
+            if self.preview() > 0 {
+                f += &pm.gamma * d_f;
+            }
+        }
+        f
+    }
+}

@@ -1,0 +1,9 @@
+//! Generalized predictive control from an identified ARX model (`gpc.md` §3–§6).
+
+mod design;
+mod prediction;
+mod settings;
+
+pub use design::GpcGains;
+pub use prediction::{BeyondControlHorizon, Horizons, PredictionMatrices};
+pub use settings::{GpcSettings, Variant, WarmUp, Weight};
