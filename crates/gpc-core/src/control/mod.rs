@@ -7,3 +7,7 @@ mod settings;
 pub use design::GpcGains;
 pub use prediction::{BeyondControlHorizon, Horizons, PredictionMatrices};
 pub use settings::{GpcSettings, Variant, WarmUp, Weight};
+mod controller;
+pub use controller::{GpcController, StepStatus};
+mod bilinear;
+pub use bilinear::{BilinearGpc, BilinearMethod, BilinearSettings, BilinearStatus};
