@@ -181,3 +181,100 @@ pub fn parameter_matrix(model: &gpc_core::ArxModel, direct_u: bool, direct_d: bo
 pub fn rel_diff(a: &Mat<f64>, b: &Mat<f64>) -> f64 {
     (a - b).norm_l2() / b.norm_l2().max(f64::MIN_POSITIVE)
 }
+
+/// A linear quarter car (`vehicle.md` §2, tire damping 0) sampled with a zero-order hold
+/// on the actuator force `u` (N, in parallel with the spring, pushing the bodies apart)
+/// and the road elevation `d` (m): the continuous model integrated over one period `dt`
+/// by `substeps` RK4 steps (a linear map, so the discrete plant is exact for RK4).
+/// State `[z_s, ż_s, z_u, ż_u]`; outputs `[z̈_s (m/s²), z_s − z_u (m)]`.
+#[must_use]
+pub fn quarter_car(
+    ms: f64,
+    mu: f64,
+    ks: f64,
+    cs: f64,
+    kt: f64,
+    dt: f64,
+    substeps: usize,
+) -> StateSpace {
+    // ẋ = Ac x + Bc [u; d]
+    let ac = faer::mat![
+        [0.0, 1.0, 0.0, 0.0],
+        [-ks / ms, -cs / ms, ks / ms, cs / ms],
+        [0.0, 0.0, 0.0, 1.0],
+        [ks / mu, cs / mu, -(ks + kt) / mu, -cs / mu],
+    ];
+    let bc = faer::mat![
+        [0.0, 0.0],
+        [1.0 / ms, 0.0],
+        [0.0, 0.0],
+        [-1.0 / mu, kt / mu]
+    ];
+    let h = dt / substeps as f64;
+    // One RK4 step of ẋ = Ac x + Bc w with w held: x⁺ = R x + S w.
+    let eye = Mat::<f64>::identity(4, 4);
+    let ah = &ac * faer::Scale(h);
+    let ah2 = &ah * &ah;
+    let ah3 = &ah2 * &ah;
+    let ah4 = &ah3 * &ah;
+    let r1 = &eye
+        + &ah
+        + &ah2 * faer::Scale(0.5)
+        + &ah3 * faer::Scale(1.0 / 6.0)
+        + &ah4 * faer::Scale(1.0 / 24.0);
+    let s1 = (&eye
+        + &ah * faer::Scale(0.5)
+        + &ah2 * faer::Scale(1.0 / 6.0)
+        + &ah3 * faer::Scale(1.0 / 24.0))
+        * faer::Scale(h)
+        * &bc;
+    let mut r = eye.clone();
+    let mut s = Mat::<f64>::zeros(4, 2);
+    for _ in 0..substeps {
+        s = &r1 * &s + &s1;
+        r = &r1 * &r;
+    }
+    let c = faer::mat![
+        [-ks / ms, -cs / ms, ks / ms, cs / ms],
+        [1.0, 0.0, -1.0, 0.0]
+    ];
+    StateSpace {
+        a: r,
+        b: s.as_ref().subcols(0, 1).to_owned(),
+        e: s.as_ref().subcols(1, 1).to_owned(),
+        c,
+        d: faer::mat![[1.0 / ms], [0.0]],
+        f: faer::mat![[0.0], [0.0]],
+    }
+}
+
+/// The HMMWV modified front corner of `vehicle.md` §2 at 0.01 s, 10 substeps.
+#[must_use]
+pub fn hmmwv_front_quarter_car() -> StateSpace {
+    quarter_car(1250.0, 100.0, 60_000.0, 3_600.0, 500_000.0, 0.01, 10)
+}
+
+impl StateSpace {
+    /// One step: returns `y(k)` for state `x(k)` and inputs, advancing `x` to `x(k+1)`.
+    pub fn step(&self, x: &mut Mat<f64>, u: &[f64], d: &[f64]) -> Vec<f64> {
+        let uk = Mat::from_fn(u.len(), 1, |i, _| u[i]);
+        let dk = Mat::from_fn(d.len(), 1, |i, _| d[i]);
+        let y = &self.c * &*x + &self.d * &uk + &self.f * &dk;
+        *x = &self.a * &*x + &self.b * &uk + &self.e * &dk;
+        (0..y.nrows()).map(|i| y[(i, 0)]).collect()
+    }
+
+    /// Keeps only the listed outputs.
+    #[must_use]
+    pub fn select_outputs(&self, rows: &[usize]) -> Self {
+        let pick = |m: &Mat<f64>| Mat::from_fn(rows.len(), m.ncols(), |i, j| m[(rows[i], j)]);
+        Self {
+            a: self.a.clone(),
+            b: self.b.clone(),
+            e: self.e.clone(),
+            c: pick(&self.c),
+            d: pick(&self.d),
+            f: pick(&self.f),
+        }
+    }
+}

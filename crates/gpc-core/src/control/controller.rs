@@ -1,8 +1,10 @@
 //! The runtime GPC controller: ring buffers of the past and one gain product per step.
 
 use super::design::GpcGains;
+use super::export::GainExport;
 use super::settings::WarmUp;
 use crate::error::ControlError;
+use faer::Mat;
 
 /// Checks a signal's length and finiteness without allocating.
 pub(crate) fn check_signal(
@@ -126,7 +128,8 @@ pub enum StepStatus {
 /// ```
 #[derive(Debug, Clone)]
 pub struct GpcController {
-    gains: GpcGains,
+    export: GainExport,
+    warm_up: WarmUp,
     /// `[α_c β_c γ_c δ_c]` row-major, `r_c × len(z)`.
     w: Vec<f64>,
     hist: History,
@@ -139,12 +142,32 @@ impl GpcController {
     /// A controller at rest with empty history.
     #[must_use]
     pub fn new(gains: GpcGains) -> Self {
+        let export = GainExport::new(&gains);
+        let mats = [
+            &gains.alpha_c,
+            &gains.beta_c,
+            &gains.gamma_c,
+            &gains.delta_c,
+        ];
+        Self::from_parts(&export, mats)
+    }
+
+    /// Rebuilds a controller from exported gains: it gives the same commands, bit for bit.
+    ///
+    /// # Errors
+    /// A malformed export ([`ControlError::InvalidExport`]).
+    pub fn from_export(export: &GainExport) -> Result<Self, ControlError> {
+        let [a, b, g, d] = export.matrices()?;
+        Ok(Self::from_parts(export, [&a, &b, &g, &d]))
+    }
+
+    fn from_parts(e: &GainExport, mats: [&Mat<f64>; 4]) -> Self {
         let (p, m, rc, rd, hd) = (
-            gains.order,
-            gains.n_outputs,
-            gains.n_controls,
-            gains.n_disturbances,
-            gains.preview(),
+            e.order,
+            e.n_outputs,
+            e.n_controls,
+            e.n_disturbances,
+            e.preview,
         );
         let hist = History::new(p, m, rc, rd, hd);
         let len = hist.z.len();
@@ -152,12 +175,7 @@ impl GpcController {
         for i in 0..rc {
             let row = &mut w[i * len..(i + 1) * len];
             let mut at = 0;
-            for g in [
-                &gains.alpha_c,
-                &gains.beta_c,
-                &gains.gamma_c,
-                &gains.delta_c,
-            ] {
+            for g in mats {
                 for j in 0..g.ncols() {
                     row[at + j] = g[(i, j)];
                 }
@@ -170,14 +188,15 @@ impl GpcController {
             u_last: vec![0.0; rc],
             u: vec![0.0; rc],
             status: StepStatus::WarmUp,
-            gains,
+            warm_up: e.warm_up(),
+            export: e.clone(),
         }
     }
 
-    /// The gains this controller runs.
+    /// The exported form of the law this controller runs.
     #[must_use]
-    pub fn gains(&self) -> &GpcGains {
-        &self.gains
+    pub fn export(&self) -> &GainExport {
+        &self.export
     }
 
     /// Entries `step` expects in `d_preview` (`h_d · r_d`; 0 unless preview).
@@ -202,8 +221,7 @@ impl GpcController {
         check_signal("d_prev", d_prev, h.rd)?;
         check_signal("d_preview", d_preview, h.hd * h.rd)?;
         self.hist.push(y_prev, &self.u_last, d_prev, d_preview);
-        let active =
-            self.hist.seen >= self.hist.p || self.gains.settings.warm_up == WarmUp::ZeroHistory;
+        let active = self.hist.seen >= self.hist.p || self.warm_up == WarmUp::ZeroHistory;
         let len = self.hist.z.len();
         for (i, u) in self.u.iter_mut().enumerate() {
             *u = if active {

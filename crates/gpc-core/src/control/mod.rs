@@ -11,3 +11,10 @@ mod controller;
 pub use controller::{GpcController, StepStatus};
 mod bilinear;
 pub use bilinear::{BilinearGpc, BilinearMethod, BilinearSettings, BilinearStatus};
+mod constrained;
+pub use constrained::{
+    ConstrainedGpc, ConstrainedStatus, ConstraintHandling, ConstraintSettings, Passivity,
+    PassivityMode, QpSettings,
+};
+mod export;
+pub use export::{GAINS_FORMAT, GAINS_FORMAT_VERSION, GainExport};

@@ -1,0 +1,727 @@
+//! Constrained GPC (`gpc.md` §6): the receding-horizon problem as a QP solved with
+//! Clarabel, with actuator box limits, optional rate limits and optional semi-active
+//! passivity; plain clipping of the unconstrained command is kept as the cheap comparison.
+
+use super::controller::{History, check_signal};
+use super::design::GpcGains;
+use super::settings::WarmUp;
+use crate::error::ControlError;
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus,
+};
+use faer::Mat;
+use serde::{Deserialize, Serialize};
+
+/// How the passivity of a semi-active actuator is imposed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PassivityMode {
+    /// Only the applied move `u(t)` is sign-constrained (from the measured stroke
+    /// velocity); later moves get the box limits only. Always feasible when
+    /// `F_lo ≤ u_max` (`gpc.md` §6, the robust default).
+    FirstMove,
+    /// Every move is sign-constrained, the signs of the later ones from the predicted
+    /// stroke velocities, re-predicted from each solution (sequential convex programming).
+    Sequential {
+        /// Model output holding the stroke velocity (m/s, extension positive) of each
+        /// actuator, in actuator order.
+        velocity_outputs: Vec<usize>,
+        /// Solve–re-predict passes (2–3 are typical).
+        passes: usize,
+    },
+}
+
+/// Force bounds of a semi-active damper commanded by force, `F·v ≤ 0` and
+/// `c_off·|v| ≤ |F| ≤ c_off·|v| + f_controllable` (`gpc.md` §6, Bingham-type bounds).
+///
+/// Sign convention: `F > 0` extends the damper, `v` is the extension rate.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Passivity {
+    /// Field-off viscous coefficient `c_off` (N·s/m).
+    pub c_off: f64,
+    /// Largest controllable (yield) force added to the field-off force (N).
+    pub f_controllable: f64,
+    /// Below this stroke speed (m/s) the sign is unknown and `|F| ≤ c_off·|v| + f_controllable`
+    /// is imposed instead.
+    pub v_epsilon: f64,
+    /// Which moves are constrained.
+    pub mode: PassivityMode,
+}
+
+impl Passivity {
+    /// The achievable force interval `[F_min, F_max]` (N) at stroke velocity `v` (m/s).
+    ///
+    /// ```
+    /// use gpc_core::control::{Passivity, PassivityMode};
+    /// let p = Passivity { c_off: 1000.0, f_controllable: 500.0, v_epsilon: 1e-3, mode: PassivityMode::FirstMove };
+    /// assert_eq!(p.interval(0.1), (-600.0, -100.0)); // extending: the damper pulls back
+    /// assert_eq!(p.interval(-0.1), (100.0, 600.0));
+    /// ```
+    #[must_use]
+    pub fn interval(&self, v: f64) -> (f64, f64) {
+        let lo = self.c_off * v.abs();
+        let hi = lo + self.f_controllable;
+        if v.abs() < self.v_epsilon {
+            (-hi, hi)
+        } else if v > 0.0 {
+            (-hi, -lo)
+        } else {
+            (lo, hi)
+        }
+    }
+}
+
+/// How constraints are enforced.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ConstraintHandling {
+    /// Solve the QP (when the unconstrained optimum violates a constraint). The default.
+    #[default]
+    Qp,
+    /// Clip the unconstrained first move into its limits (the cheap comparison).
+    Clip,
+}
+
+/// Clarabel settings used for the GPC QP.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct QpSettings {
+    /// Iteration cap. Default 50 (the QP of the report's size needs about 7–12).
+    pub max_iter: u32,
+    /// Gap and feasibility tolerances. Default `1e-8` (Clarabel's default).
+    pub tolerance: f64,
+    /// Allowed bound violation of a `Solved` solution before it is rejected, relative to
+    /// the command scale. Default `1e-6`.
+    pub check_tolerance: f64,
+}
+
+impl Default for QpSettings {
+    fn default() -> Self {
+        Self {
+            max_iter: 50,
+            tolerance: 1e-8,
+            check_tolerance: 1e-6,
+        }
+    }
+}
+
+/// Constraints of a constrained GPC controller.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ConstraintSettings {
+    /// Lower command limit per actuator (units of `u`; `-inf` for none).
+    pub u_min: Vec<f64>,
+    /// Upper command limit per actuator (`inf` for none).
+    pub u_max: Vec<f64>,
+    /// Largest change of each command per sample, if limited.
+    pub rate_max: Option<Vec<f64>>,
+    /// Semi-active passivity, when the commands are damper forces.
+    pub passivity: Option<Passivity>,
+    /// QP or clipping.
+    pub handling: ConstraintHandling,
+    /// Solver settings.
+    pub qp: QpSettings,
+}
+
+impl ConstraintSettings {
+    /// Symmetric box limits `|u_i| ≤ limit` on `n` actuators (the report's limit is
+    /// 1.5e5 N), nothing else.
+    ///
+    /// ```
+    /// use gpc_core::control::ConstraintSettings;
+    /// let c = ConstraintSettings::symmetric(4, 1.5e5);
+    /// assert_eq!(c.u_min, vec![-1.5e5; 4]);
+    /// ```
+    #[must_use]
+    pub fn symmetric(n: usize, limit: f64) -> Self {
+        Self {
+            u_min: vec![-limit; n],
+            u_max: vec![limit; n],
+            rate_max: None,
+            passivity: None,
+            handling: ConstraintHandling::Qp,
+            qp: QpSettings::default(),
+        }
+    }
+}
+
+/// What a constrained step did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ConstrainedStatus {
+    /// Warm-up: zero command.
+    WarmUp,
+    /// The unconstrained optimum satisfied every constraint (no solver call).
+    Unconstrained,
+    /// The QP was solved (Clarabel `Solved`, bounds verified).
+    Solved {
+        /// Interior-point iterations (summed over sequential passes).
+        iterations: u32,
+    },
+    /// Clipping mode: the unconstrained first move clipped into its limits.
+    Clipped,
+    /// The solver did not return a verified solution (or the limits were contradictory):
+    /// the clipped unconstrained command was applied.
+    Fallback {
+        /// Clarabel's status (`Unsolved` when the solver was not called because the
+        /// bounds contradict each other).
+        solver: SolverStatus,
+    },
+}
+
+/// Row of the QP's constraint matrix: `sign·(x[var] − x[prev]) ≤ b` (`prev` for rate rows).
+#[derive(Debug, Clone, Copy)]
+enum Row {
+    Upper(usize),
+    Lower(usize),
+    RateUp(usize),
+    RateDown(usize),
+}
+
+/// Constrained GPC: the unconstrained law when it is feasible, otherwise the QP
+/// `min ½xᵀPx + qᵀx, Ax + s = b, s ≥ 0` with `P = 2(TᵀQT + R)`, `q = 2TᵀQf`
+/// (commands scaled internally to order one). The problem is set up once; each step
+/// updates only `q` and `b`.
+pub struct ConstrainedGpc {
+    gains: GpcGains,
+    settings: ConstraintSettings,
+    hist: History,
+    u_last: Vec<f64>,
+    u: Vec<f64>,
+    rows: Vec<Row>,
+    solver: Option<DefaultSolver<f64>>,
+    /// Internal command scale (the largest finite limit).
+    scale: f64,
+    /// `2TᵀQ`, `n × h_p·m`.
+    tq2: Mat<f64>,
+    f: Vec<f64>,
+    x_unc: Vec<f64>,
+    x: Vec<f64>,
+    lb: Vec<f64>,
+    ub: Vec<f64>,
+    q: Vec<f64>,
+    b: Vec<f64>,
+    status: ConstrainedStatus,
+}
+
+impl std::fmt::Debug for ConstrainedGpc {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ConstrainedGpc")
+            .field("settings", &self.settings)
+            .field("rows", &self.rows.len())
+            .field("status", &self.status)
+            .finish_non_exhaustive()
+    }
+}
+
+impl ConstrainedGpc {
+    /// Sets up the controller and its QP.
+    ///
+    /// # Errors
+    /// Limits of the wrong length, `u_min > u_max`, non-positive rate limits or passivity
+    /// parameters, velocity outputs out of range, or a QP Clarabel refuses.
+    pub fn new(gains: GpcGains, settings: ConstraintSettings) -> Result<Self, ControlError> {
+        let rc = gains.n_controls;
+        let hc = gains.settings.horizons.control;
+        let n = hc * rc;
+        let bad = |field, reason: String| Err(ControlError::InvalidSettings { field, reason });
+        if settings.u_min.len() != rc || settings.u_max.len() != rc {
+            return bad("u_min/u_max", format!("need {rc} entries each"));
+        }
+        for i in 0..rc {
+            let (lo, hi) = (settings.u_min[i], settings.u_max[i]);
+            if lo.is_nan()
+                || hi.is_nan()
+                || lo > hi
+                || lo == f64::INFINITY
+                || hi == f64::NEG_INFINITY
+            {
+                return bad(
+                    "u_min/u_max",
+                    format!("actuator {i}: [{lo}, {hi}] is not an interval"),
+                );
+            }
+        }
+        if let Some(r) = &settings.rate_max
+            && (r.len() != rc || r.iter().any(|v| v.is_nan() || *v <= 0.0))
+        {
+            return bad("rate_max", format!("need {rc} positive entries"));
+        }
+        if let Some(p) = &settings.passivity {
+            let ok = |v: f64| v.is_finite() && v >= 0.0;
+            if !(ok(p.c_off) && ok(p.f_controllable) && ok(p.v_epsilon)) {
+                return bad(
+                    "passivity",
+                    "c_off, f_controllable and v_epsilon must be finite and ≥ 0".into(),
+                );
+            }
+            if let PassivityMode::Sequential {
+                velocity_outputs,
+                passes,
+            } = &p.mode
+                && (velocity_outputs.len() != rc
+                    || velocity_outputs.iter().any(|&o| o >= gains.n_outputs)
+                    || *passes == 0)
+            {
+                return bad(
+                    "passivity.mode",
+                    format!(
+                        "need {rc} velocity outputs < {} and passes ≥ 1",
+                        gains.n_outputs
+                    ),
+                );
+            }
+        }
+        if !(settings.qp.tolerance > 0.0
+            && settings.qp.check_tolerance > 0.0
+            && settings.qp.max_iter > 0)
+        {
+            return bad("qp", "tolerances and max_iter must be positive".into());
+        }
+        let passive_vars = |var: usize| match settings.passivity.as_ref().map(|p| &p.mode) {
+            None => false,
+            Some(PassivityMode::FirstMove) => var < rc,
+            Some(PassivityMode::Sequential { .. }) => true,
+        };
+        // Rows that can never bind (infinite in every step) are dropped here, before the
+        // solver sees them.
+        let mut rows = Vec::new();
+        for var in 0..n {
+            let i = var % rc;
+            if settings.u_max[i].is_finite() || passive_vars(var) {
+                rows.push(Row::Upper(var));
+            }
+            if settings.u_min[i].is_finite() || passive_vars(var) {
+                rows.push(Row::Lower(var));
+            }
+        }
+        if let Some(r) = &settings.rate_max {
+            for var in 0..n {
+                if r[var % rc].is_finite() {
+                    rows.push(Row::RateUp(var));
+                    rows.push(Row::RateDown(var));
+                }
+            }
+        }
+        let scale = settings
+            .u_min
+            .iter()
+            .chain(&settings.u_max)
+            .filter(|v| v.is_finite())
+            .fold(0.0f64, |a, v| a.max(v.abs()));
+        let scale = if scale > 0.0 { scale } else { 1.0 };
+        let tq2 = gains.prediction.t.transpose() * &gains.q * faer::Scale(2.0);
+        let solver = if rows.is_empty() || settings.handling == ConstraintHandling::Clip {
+            None
+        } else {
+            Some(Self::setup(&gains, &rows, n, rc, scale, &settings.qp)?)
+        };
+        let (p, m, rd, hd) = (
+            gains.order,
+            gains.n_outputs,
+            gains.n_disturbances,
+            gains.preview(),
+        );
+        let hp_m = gains.prediction.t.nrows();
+        let nrows = rows.len();
+        Ok(Self {
+            hist: History::new(p, m, rc, rd, hd),
+            u_last: vec![0.0; rc],
+            u: vec![0.0; rc],
+            rows,
+            solver,
+            scale,
+            tq2,
+            f: vec![0.0; hp_m],
+            x_unc: vec![0.0; n],
+            x: vec![0.0; n],
+            lb: vec![0.0; n],
+            ub: vec![0.0; n],
+            q: vec![0.0; n],
+            b: vec![0.0; nrows],
+            status: ConstrainedStatus::WarmUp,
+            gains,
+            settings,
+        })
+    }
+
+    fn setup(
+        gains: &GpcGains,
+        rows: &[Row],
+        n: usize,
+        rc: usize,
+        scale: f64,
+        qp: &QpSettings,
+    ) -> Result<DefaultSolver<f64>, ControlError> {
+        // P = 2 s² H, upper triangle, CSC.
+        let h = &gains.h;
+        let (mut colptr, mut rowval, mut nzval) = (vec![0usize], Vec::new(), Vec::new());
+        for j in 0..n {
+            for i in 0..=j {
+                rowval.push(i);
+                nzval.push(2.0 * scale * scale * h[(i, j)]);
+            }
+            colptr.push(rowval.len());
+        }
+        let p = CscMatrix::new(n, n, colptr, rowval, nzval);
+        // A: one column at a time from the row list.
+        let mut cols: Vec<Vec<(usize, f64)>> = vec![Vec::new(); n];
+        for (r, row) in rows.iter().enumerate() {
+            match *row {
+                Row::Upper(v) => cols[v].push((r, 1.0)),
+                Row::Lower(v) => cols[v].push((r, -1.0)),
+                Row::RateUp(v) => {
+                    cols[v].push((r, 1.0));
+                    if v >= rc {
+                        cols[v - rc].push((r, -1.0));
+                    }
+                }
+                Row::RateDown(v) => {
+                    cols[v].push((r, -1.0));
+                    if v >= rc {
+                        cols[v - rc].push((r, 1.0));
+                    }
+                }
+            }
+        }
+        let (mut colptr, mut rowval, mut nzval) = (vec![0usize], Vec::new(), Vec::new());
+        for col in &mut cols {
+            col.sort_by_key(|e| e.0);
+            for &(r, v) in col.iter() {
+                rowval.push(r);
+                nzval.push(v);
+            }
+            colptr.push(rowval.len());
+        }
+        let a = CscMatrix::new(rows.len(), n, colptr, rowval, nzval);
+        let settings = DefaultSettingsBuilder::default()
+            .verbose(false)
+            .presolve_enable(false)
+            .max_iter(qp.max_iter)
+            .tol_gap_abs(qp.tolerance)
+            .tol_gap_rel(qp.tolerance)
+            .tol_feas(qp.tolerance)
+            .build()
+            .map_err(|e| ControlError::InvalidSettings {
+                field: "qp",
+                reason: e.to_string(),
+            })?;
+        let q = vec![0.0; n];
+        let b = vec![1.0; rows.len()];
+        DefaultSolver::new(&p, &q, &a, &b, &[NonnegativeConeT(rows.len())], settings).map_err(|e| {
+            ControlError::InvalidSettings {
+                field: "qp",
+                reason: e.to_string(),
+            }
+        })
+    }
+
+    /// The gains of the unconstrained law.
+    #[must_use]
+    pub fn gains(&self) -> &GpcGains {
+        &self.gains
+    }
+
+    /// Status of the last step.
+    #[must_use]
+    pub fn status(&self) -> ConstrainedStatus {
+        self.status
+    }
+
+    /// The last future command sequence `u_f` (`h_c·r_c`), as applied in its first move.
+    #[must_use]
+    pub fn future_commands(&self) -> &[f64] {
+        &self.x
+    }
+
+    /// Entries `step` expects in `d_preview`.
+    #[must_use]
+    pub fn preview_len(&self) -> usize {
+        self.hist.hd * self.hist.rd
+    }
+
+    /// Per-variable bounds for this step: box limits tightened by passivity, with stroke
+    /// velocities `v0` (measured, first move) and, in sequential mode, predicted from `x`.
+    fn bounds(&mut self, v0: &[f64], from_solution: bool) {
+        let rc = self.gains.n_controls;
+        let n = self.x.len();
+        for var in 0..n {
+            let i = var % rc;
+            self.lb[var] = self.settings.u_min[i];
+            self.ub[var] = self.settings.u_max[i];
+        }
+        let Some(pas) = &self.settings.passivity else {
+            return;
+        };
+        let m = self.gains.n_outputs;
+        let hp = self.gains.settings.horizons.prediction;
+        let t = &self.gains.prediction.t;
+        for var in 0..n {
+            let (blk, i) = (var / rc, var % rc);
+            let v = if blk == 0 {
+                v0[i]
+            } else {
+                let x = if from_solution { &self.x } else { &self.x_unc };
+                match &pas.mode {
+                    PassivityMode::FirstMove => continue,
+                    PassivityMode::Sequential {
+                        velocity_outputs, ..
+                    } => {
+                        // v(t+blk) from the prediction y_f = T x + f.
+                        let row = blk.min(hp - 1) * m + velocity_outputs[i];
+                        let mut acc = self.f[row];
+                        for (j, xv) in x.iter().enumerate() {
+                            acc += t[(row, j)] * xv;
+                        }
+                        acc
+                    }
+                }
+            };
+            let (lo, hi) = pas.interval(v);
+            self.lb[var] = self.lb[var].max(lo);
+            self.ub[var] = self.ub[var].min(hi);
+        }
+    }
+
+    /// Whether `x` meets every row within `tol`.
+    fn feasible(&self, x: &[f64], tol: f64) -> bool {
+        let rc = self.gains.n_controls;
+        for (var, &xv) in x.iter().enumerate() {
+            if xv > self.ub[var] + tol || xv < self.lb[var] - tol {
+                return false;
+            }
+        }
+        if let Some(r) = &self.settings.rate_max {
+            for (var, &xv) in x.iter().enumerate() {
+                let prev = if var >= rc {
+                    x[var - rc]
+                } else {
+                    self.u_last[var]
+                };
+                if (xv - prev).abs() > r[var % rc] + tol {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
+    /// One control step.
+    ///
+    /// `stroke_velocity` holds the measured extension rate (m/s) of each actuator when
+    /// passivity is on (it is ignored, and may be empty, otherwise).
+    ///
+    /// # Errors
+    /// A signal of the wrong length or holding NaN/inf; the state is left unchanged.
+    pub fn step(
+        &mut self,
+        y_prev: &[f64],
+        d_prev: &[f64],
+        d_preview: &[f64],
+        stroke_velocity: &[f64],
+    ) -> Result<&[f64], ControlError> {
+        let rc = self.gains.n_controls;
+        check_signal("y_prev", y_prev, self.hist.m)?;
+        check_signal("d_prev", d_prev, self.hist.rd)?;
+        check_signal("d_preview", d_preview, self.hist.hd * self.hist.rd)?;
+        if self.settings.passivity.is_some() {
+            check_signal("stroke_velocity", stroke_velocity, rc)?;
+        }
+        self.hist.push(y_prev, &self.u_last, d_prev, d_preview);
+        let active =
+            self.hist.seen >= self.hist.p || self.gains.settings.warm_up == WarmUp::ZeroHistory;
+        if !active {
+            self.u.iter_mut().for_each(|v| *v = 0.0);
+            self.x.iter_mut().for_each(|v| *v = 0.0);
+            self.u_last.iter_mut().for_each(|v| *v = 0.0);
+            self.status = ConstrainedStatus::WarmUp;
+            return Ok(&self.u);
+        }
+        self.free_response();
+        // Unconstrained optimum x = K f.
+        let k = &self.gains.k;
+        for (i, xv) in self.x_unc.iter_mut().enumerate() {
+            *xv = self
+                .f
+                .iter()
+                .enumerate()
+                .map(|(j, fv)| k[(i, j)] * fv)
+                .sum();
+        }
+        let v0: &[f64] = if self.settings.passivity.is_some() {
+            stroke_velocity
+        } else {
+            &[]
+        };
+        self.bounds(v0, false);
+        self.status = if self.settings.handling == ConstraintHandling::Clip {
+            self.clip_first_move();
+            ConstrainedStatus::Clipped
+        } else if self.feasible(&self.x_unc, 0.0) {
+            self.x.copy_from_slice(&self.x_unc);
+            ConstrainedStatus::Unconstrained
+        } else {
+            self.solve_qp(v0)
+        };
+        self.u.copy_from_slice(&self.x[..rc]);
+        self.u_last.copy_from_slice(&self.u);
+        Ok(&self.u)
+    }
+
+    fn free_response(&mut self) {
+        let pm = &self.gains.prediction;
+        let z = &self.hist;
+        let (p, m, rc, rd) = (z.p, z.m, z.rc, z.rd);
+        let y_p = &z.z[..p * m];
+        let u_p = &z.z[p * m..p * (m + rc)];
+        let d_p = &z.z[p * (m + rc)..p * (m + rc + rd)];
+        let d_f = &z.z[p * (m + rc + rd)..];
+        for (row, fv) in self.f.iter_mut().enumerate() {
+            let mut acc = 0.0;
+            for (j, v) in y_p.iter().enumerate() {
+                acc += pm.a[(row, j)] * v;
+            }
+            for (j, v) in u_p.iter().enumerate() {
+                acc += pm.b[(row, j)] * v;
+            }
+            if rd > 0 {
+                for (j, v) in d_p.iter().enumerate() {
+                    acc += pm.g[(row, j)] * v;
+                }
+                for (j, v) in d_f.iter().enumerate() {
+                    acc += pm.gamma[(row, j)] * v;
+                }
+            }
+            *fv = acc;
+        }
+    }
+
+    /// The fallback and clipping law: the unconstrained first move, clipped into its
+    /// bounds (and rate limits); the rest of `x` is the unconstrained sequence.
+    fn clip_first_move(&mut self) {
+        self.x.copy_from_slice(&self.x_unc);
+        self.project_first_move();
+    }
+
+    /// Clamps the first move of `x` into its bounds and rate limits.
+    fn project_first_move(&mut self) {
+        let rc = self.gains.n_controls;
+        for i in 0..rc {
+            let mut lo = self.lb[i];
+            let mut hi = self.ub[i];
+            if let Some(r) = &self.settings.rate_max {
+                lo = lo.max(self.u_last[i] - r[i]);
+                hi = hi.min(self.u_last[i] + r[i]);
+            }
+            if lo > hi {
+                // Contradictory limits: the box limits alone win.
+                lo = self.settings.u_min[i];
+                hi = self.settings.u_max[i];
+            }
+            self.x[i] = self.x[i].clamp(lo, hi);
+        }
+    }
+
+    fn fallback(&mut self, solver: SolverStatus) -> ConstrainedStatus {
+        self.clip_first_move();
+        ConstrainedStatus::Fallback { solver }
+    }
+
+    fn solve_qp(&mut self, v0: &[f64]) -> ConstrainedStatus {
+        let passes = match self.settings.passivity.as_ref().map(|p| &p.mode) {
+            Some(PassivityMode::Sequential { passes, .. }) => *passes,
+            _ => 1,
+        };
+        let mut iterations = 0;
+        let tol = self.settings.qp.check_tolerance * self.scale;
+        for pass in 0..passes {
+            if pass > 0 {
+                self.bounds(v0, true);
+            }
+            if (0..self.x.len()).any(|v| self.lb[v] > self.ub[v]) {
+                return self.fallback(SolverStatus::Unsolved);
+            }
+            let s = self.scale;
+            for (qv, tq) in self.q.iter_mut().zip(0..) {
+                *qv = s * self
+                    .f
+                    .iter()
+                    .enumerate()
+                    .map(|(j, fv)| self.tq2[(tq, j)] * fv)
+                    .sum::<f64>();
+            }
+            let rc = self.gains.n_controls;
+            for (r, row) in self.rows.iter().enumerate() {
+                self.b[r] = match *row {
+                    Row::Upper(v) => self.ub[v] / s,
+                    Row::Lower(v) => -self.lb[v] / s,
+                    Row::RateUp(v) => {
+                        let d = self
+                            .settings
+                            .rate_max
+                            .as_ref()
+                            .map_or(f64::INFINITY, |r| r[v % rc]);
+                        (d + if v < rc { self.u_last[v] } else { 0.0 }) / s
+                    }
+                    Row::RateDown(v) => {
+                        let d = self
+                            .settings
+                            .rate_max
+                            .as_ref()
+                            .map_or(f64::INFINITY, |r| r[v % rc]);
+                        (d - if v < rc { self.u_last[v] } else { 0.0 }) / s
+                    }
+                };
+            }
+            let Some(solver) = self.solver.as_mut() else {
+                return self.fallback(SolverStatus::Unsolved);
+            };
+            let (q, b) = (&self.q, &self.b);
+            let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                if solver.update_q(q).is_err() || solver.update_b(b).is_err() {
+                    return SolverStatus::NumericalError;
+                }
+                solver.solve();
+                solver.solution.status
+            }));
+            let status = outcome.unwrap_or(SolverStatus::NumericalError);
+            if status != SolverStatus::Solved {
+                return self.fallback(status);
+            }
+            iterations += solver.solution.iterations;
+            let sx = &solver.solution.x;
+            if sx.iter().any(|v| !v.is_finite()) {
+                return self.fallback(SolverStatus::NumericalError);
+            }
+            for (xv, v) in self.x.iter_mut().zip(sx) {
+                *xv = v * s;
+            }
+            if !self.feasible(&self.x, tol) {
+                return self.fallback(SolverStatus::NumericalError);
+            }
+            // Remove the solver's tolerance-level overshoot so the applied move is exact.
+            for v in 0..self.x.len() {
+                self.x[v] = self.x[v].clamp(self.lb[v], self.ub[v]);
+            }
+            self.project_first_move();
+        }
+        ConstrainedStatus::Solved { iterations }
+    }
+
+    /// Records the command actually applied over the last period.
+    ///
+    /// # Errors
+    /// Wrong length or a non-finite entry.
+    pub fn set_applied(&mut self, u: &[f64]) -> Result<(), ControlError> {
+        check_signal("applied command", u, self.u_last.len())?;
+        self.u_last.copy_from_slice(u);
+        Ok(())
+    }
+
+    /// Forgets all history.
+    pub fn reset(&mut self) {
+        self.hist.reset();
+        self.u_last.iter_mut().for_each(|v| *v = 0.0);
+        self.u.iter_mut().for_each(|v| *v = 0.0);
+        self.x.iter_mut().for_each(|v| *v = 0.0);
+        self.status = ConstrainedStatus::WarmUp;
+    }
+}

@@ -1,0 +1,208 @@
+//! Constrained GPC: the QP oracle of gpc.md §6, loose bounds, fallbacks and 10 000
+//! random property cases with zero limit violations.
+
+use faer::{Mat, mat};
+use gpc_core::control::{
+    ConstrainedGpc, ConstrainedStatus, ConstraintHandling, ConstraintSettings, GpcController,
+    GpcGains, GpcSettings, Passivity, PassivityMode, Variant, WarmUp, Weight,
+};
+use gpc_core::{ArxCoefficients, ArxModel};
+use proptest::prelude::*;
+use ridectl_workspace::{gaussian, rng};
+
+fn oracle_model() -> ArxModel {
+    ArxModel::from_coefficients(ArxCoefficients {
+        alpha: vec![mat![[1.5]], mat![[-0.7]]],
+        beta: vec![mat![[0.5]], mat![[1.0]], mat![[0.25]]],
+        gamma: vec![],
+        eta: vec![],
+        coupling: vec![],
+        offset: vec![0.0],
+    })
+    .unwrap()
+}
+
+fn oracle_gains() -> GpcGains {
+    let s = GpcSettings::default()
+        .variant(Variant::Implicit)
+        .horizons(3, 3, 0)
+        .q1(Weight::Scalar(1.0))
+        .r1_scalar(0.1)
+        .warm_up(WarmUp::ZeroHistory);
+    GpcGains::new(&oracle_model(), &s).unwrap()
+}
+
+fn at_history(c: &mut ConstrainedGpc) -> f64 {
+    c.step(&[0.2], &[], &[], &[]).unwrap();
+    c.set_applied(&[1.0]).unwrap();
+    c.step(&[1.0], &[], &[], &[]).unwrap()[0]
+}
+
+#[test]
+fn qp_oracle_of_gpc_md_6() {
+    let mut c = ConstrainedGpc::new(oracle_gains(), ConstraintSettings::symmetric(1, 1.0)).unwrap();
+    let u = at_history(&mut c);
+    assert!(
+        matches!(c.status(), ConstrainedStatus::Solved { .. }),
+        "{:?}",
+        c.status()
+    );
+    let want = [-1.0, -0.687619, 1.0];
+    for (g, w) in c.future_commands().iter().zip(want) {
+        assert!((g - w).abs() < 1e-6, "u_f = {:?}", c.future_commands());
+    }
+    assert!((u + 1.0).abs() < 1e-8, "{u}");
+    // J from the prediction: y_f = T u_f + f, f = [2.36, 3.09, 2.983].
+    let g = oracle_gains();
+    let uf = Mat::from_fn(3, 1, |i, _| c.future_commands()[i]);
+    let yf = &g.prediction.t * &uf + mat![[2.36], [3.09], [2.983]];
+    let j = yf.squared_norm_l2() + 0.1 * uf.squared_norm_l2();
+    assert!((j - 4.759466).abs() < 1e-6, "J = {j}");
+}
+
+#[test]
+fn loose_bounds_return_the_unconstrained_law_without_the_solver() {
+    let mut c =
+        ConstrainedGpc::new(oracle_gains(), ConstraintSettings::symmetric(1, 10.0)).unwrap();
+    let u = at_history(&mut c);
+    assert_eq!(c.status(), ConstrainedStatus::Unconstrained);
+    assert!((u + 2.287401).abs() < 1e-6);
+}
+
+#[test]
+fn clipping_mode_clips_the_first_move() {
+    let mut s = ConstraintSettings::symmetric(1, 1.0);
+    s.handling = ConstraintHandling::Clip;
+    let mut c = ConstrainedGpc::new(oracle_gains(), s).unwrap();
+    assert_eq!(at_history(&mut c), -1.0);
+    assert_eq!(c.status(), ConstrainedStatus::Clipped);
+}
+
+#[test]
+fn contradictory_passivity_falls_back_to_the_clipped_command() {
+    let mut s = ConstraintSettings::symmetric(1, 1.0);
+    // The field-off force at |v| = 1 is 5 > u_max = 1: no admissible first move.
+    s.passivity = Some(Passivity {
+        c_off: 5.0,
+        f_controllable: 1.0,
+        v_epsilon: 1e-3,
+        mode: PassivityMode::FirstMove,
+    });
+    let mut c = ConstrainedGpc::new(oracle_gains(), s).unwrap();
+    c.step(&[0.2], &[], &[], &[1.0]).unwrap();
+    c.set_applied(&[1.0]).unwrap();
+    let u = c.step(&[1.0], &[], &[], &[1.0]).unwrap()[0];
+    assert!(
+        matches!(c.status(), ConstrainedStatus::Fallback { .. }),
+        "{:?}",
+        c.status()
+    );
+    assert!((-1.0..=1.0).contains(&u), "{u}");
+}
+
+#[test]
+fn invalid_settings_are_rejected() {
+    let bad = ConstraintSettings {
+        u_min: vec![1.0],
+        u_max: vec![-1.0],
+        ..ConstraintSettings::symmetric(1, 1.0)
+    };
+    assert!(ConstrainedGpc::new(oracle_gains(), bad).is_err());
+    let wrong_len = ConstraintSettings::symmetric(2, 1.0);
+    assert!(ConstrainedGpc::new(oracle_gains(), wrong_len).is_err());
+    let mut c = ConstrainedGpc::new(oracle_gains(), ConstraintSettings::symmetric(1, 1.0)).unwrap();
+    assert!(c.step(&[f64::NAN], &[], &[], &[]).is_err());
+    assert!(c.step(&[1.0, 2.0], &[], &[], &[]).is_err());
+}
+
+/// A random stable MIMO ARX model (m = 2, rc = 2, rd = 1, p = 2).
+fn random_model(seed: u64) -> ArxModel {
+    let mut r = rng(seed);
+    let mut alpha = vec![
+        gaussian(&mut r, 2, 2) * faer::Scale(0.3),
+        gaussian(&mut r, 2, 2) * faer::Scale(0.2),
+    ];
+    alpha[1] *= faer::Scale(0.5);
+    ArxModel::from_coefficients(ArxCoefficients {
+        alpha,
+        beta: (0..3).map(|_| gaussian(&mut r, 2, 2)).collect(),
+        gamma: (0..3).map(|_| gaussian(&mut r, 2, 1)).collect(),
+        eta: vec![],
+        coupling: vec![],
+        offset: vec![0.0, 0.0],
+    })
+    .unwrap()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(10_000))]
+
+    #[test]
+    fn applied_commands_never_violate_limits(
+        seed in 0u64..200, ys in prop::collection::vec(-3.0f64..3.0, 8), ds in prop::collection::vec(-2.0f64..2.0, 4),
+        limit in 0.05f64..2.0, rate in prop::option::of(0.05f64..1.0), passive in any::<bool>(), v in -1.0f64..1.0,
+    ) {
+        let model = random_model(seed);
+        let gains = GpcGains::new(&model, &GpcSettings::default().horizons(4, 3, 3).q1(Weight::Scalar(1.0)).r1_scalar(0.05).warm_up(WarmUp::ZeroHistory)).unwrap();
+        let mut s = ConstraintSettings::symmetric(2, limit);
+        s.rate_max = rate.map(|r| vec![r, r]);
+        if passive {
+            s.passivity = Some(Passivity { c_off: 0.1, f_controllable: limit, v_epsilon: 1e-3, mode: PassivityMode::FirstMove });
+        }
+        let mut c = ConstrainedGpc::new(gains.clone(), s.clone()).unwrap();
+        let mut last = [0.0, 0.0];
+        for k in 0..4 {
+            let vel = [v, -v];
+            let u = c.step(&ys[2 * k..2 * k + 2], &ds[k..k + 1], &[ds[k], 0.5 * ds[k], 0.0], &vel).unwrap().to_vec();
+            for i in 0..2 {
+                prop_assert!(u[i].abs() <= limit, "u = {:?}, limit {}", u, limit);
+                if let Some(r) = rate {
+                    let contradictory = passive && matches!(c.status(), ConstrainedStatus::Fallback { .. });
+                    if !contradictory {
+                        prop_assert!((u[i] - last[i]).abs() <= r * (1.0 + 1e-12) + 1e-15, "rate: {:?} after {:?} ({:?})", u, last, c.status());
+                    }
+                }
+                if passive && !matches!(c.status(), ConstrainedStatus::Fallback { .. }) {
+                    let (lo, hi) = s.passivity.as_ref().unwrap().interval(vel[i]);
+                    prop_assert!(u[i] >= lo && u[i] <= hi, "passivity: u = {}, [{}, {}]", u[i], lo, hi);
+                }
+            }
+            last = [u[0], u[1]];
+        }
+    }
+}
+
+#[test]
+fn loose_bounds_equal_the_unconstrained_controller_over_a_run() {
+    let model = random_model(7);
+    let gains = GpcGains::new(
+        &model,
+        &GpcSettings::default()
+            .horizons(4, 3, 3)
+            .q1(Weight::Scalar(1.0))
+            .r1_scalar(0.05),
+    )
+    .unwrap();
+    let mut c = ConstrainedGpc::new(gains.clone(), ConstraintSettings::symmetric(2, 1e6)).unwrap();
+    let mut free = GpcController::new(gains);
+    let mut r = rng(8);
+    let y = gaussian(&mut r, 100, 2);
+    let d = gaussian(&mut r, 103, 1);
+    for k in 0..100 {
+        let pv = [d[(k + 1, 0)], d[(k + 2, 0)], d[(k + 3, 0)]];
+        let a = c
+            .step(&[y[(k, 0)], y[(k, 1)]], &[d[(k, 0)]], &pv, &[])
+            .unwrap()
+            .to_vec();
+        let b = free
+            .step(&[y[(k, 0)], y[(k, 1)]], &[d[(k, 0)]], &pv)
+            .unwrap()
+            .to_vec();
+        for i in 0..2 {
+            assert!(
+                (a[i] - b[i]).abs() <= 1e-6 * (1.0 + b[i].abs()),
+                "step {k}: {a:?} vs {b:?}"
+            );
+        }
+    }
+}
