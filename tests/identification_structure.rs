@@ -171,7 +171,25 @@ fn model_file_round_trip_and_version_check() {
         &[Experiment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref())],
     )
     .unwrap();
+    let model = model
+        .with_metadata(gpc_core::ModelMetadata {
+            output_names: vec!["accel".into()],
+            control_names: vec!["force".into()],
+            disturbance_names: vec!["road".into()],
+            sample_time_s: Some(0.01),
+        })
+        .unwrap();
+    assert!(
+        model
+            .clone()
+            .with_metadata(gpc_core::ModelMetadata {
+                output_names: vec!["a".into(), "b".into()],
+                ..Default::default()
+            })
+            .is_err()
+    );
     let json = serde_json::to_string(&model).unwrap();
+    assert!(json.contains("\"output_names\":[\"accel\"]"));
     assert!(json.contains("\"format\":\"ridectl.arx-model\"") && json.contains("\"version\":1"));
     let back: ArxModel = serde_json::from_str(&json).unwrap();
     assert_eq!(back, model);

@@ -285,6 +285,14 @@ pub fn run(args: &IdentifyArgs, stdout: &mut dyn Write) -> Result<(), CliError> 
         .method(args.method.into());
     let model =
         identify(&spec, &data.experiments()).map_err(|e| map_error(e, &table, &sel, &data))?;
+    let model = model
+        .with_metadata(gpc_core::ModelMetadata {
+            output_names: sel.outputs.clone(),
+            control_names: sel.inputs.clone(),
+            disturbance_names: sel.disturbances.clone(),
+            sample_time_s: None,
+        })
+        .map_err(|e| map_error(e, &table, &sel, &data))?;
     let fit = model
         .fit_report()
         .ok_or_else(|| CliError::Internal("the identified model has no fit report".into()))?;

@@ -196,6 +196,12 @@ fn out_writes_a_versioned_model_that_loads_and_predicts_as_reported() {
         ),
         (2, 1, 1)
     );
+    assert_eq!(
+        model.metadata().output_names,
+        ["body_accel_mps2", "susp_travel_m"]
+    );
+    assert_eq!(model.metadata().control_names, ["force_N"]);
+    assert_eq!(model.metadata().disturbance_names, ["road_m"]);
     let stored = model
         .fit_report()
         .expect("the file keeps the fit report")

@@ -12,4 +12,6 @@ mod model;
 
 pub use error::{Channel, ControlError, DataArray, IdentificationError};
 pub use ident::{ArxAccumulator, ArxSpec, Experiment, LstsqMethod, SolverUsed, identify};
-pub use model::{ArxCoefficients, ArxModel, FitReport, MODEL_FORMAT, MODEL_FORMAT_VERSION};
+pub use model::{
+    ArxCoefficients, ArxModel, FitReport, MODEL_FORMAT, MODEL_FORMAT_VERSION, ModelMetadata,
+};

@@ -45,6 +45,25 @@ impl FitReport {
     }
 }
 
+/// Descriptive metadata carried with a model: channel names and the sample period. Empty
+/// lists mean unnamed channels.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelMetadata {
+    /// One name per output (or none).
+    #[serde(default)]
+    pub output_names: Vec<String>,
+    /// One name per control (or none).
+    #[serde(default)]
+    pub control_names: Vec<String>,
+    /// One name per disturbance (or none).
+    #[serde(default)]
+    pub disturbance_names: Vec<String>,
+    /// Sample period of the data the model describes (s), if known.
+    #[serde(default)]
+    pub sample_time_s: Option<f64>,
+}
+
 /// Coefficients of an ARX model, one matrix per lag (the input to
 /// [`ArxModel::from_coefficients`]).
 #[derive(Debug, Clone, PartialEq)]
@@ -75,6 +94,7 @@ pub struct ArxModel {
     pub(crate) coupling: Vec<usize>,
     pub(crate) offset: Vec<f64>,
     pub(crate) fit: Option<FitReport>,
+    pub(crate) metadata: ModelMetadata,
 }
 
 fn coef_error(reason: String) -> IdentificationError {
@@ -177,7 +197,59 @@ impl ArxModel {
             coupling: c.coupling,
             offset: c.offset,
             fit: None,
+            metadata: ModelMetadata::default(),
         })
+    }
+
+    /// Attaches channel names and the sample period.
+    ///
+    /// ```
+    /// use faer::mat;
+    /// use gpc_core::{ArxCoefficients, ArxModel, ModelMetadata};
+    /// let model = ArxModel::from_coefficients(ArxCoefficients {
+    ///     alpha: vec![mat![[0.5]]], beta: vec![mat![[0.0]], mat![[1.0]]],
+    ///     gamma: vec![], eta: vec![], coupling: vec![], offset: vec![0.0],
+    /// })?
+    /// .with_metadata(ModelMetadata { output_names: vec!["accel_mps2".into()], sample_time_s: Some(0.01), ..Default::default() })?;
+    /// assert_eq!(model.metadata().sample_time_s, Some(0.01));
+    /// # Ok::<(), gpc_core::IdentificationError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// A name list whose length is neither 0 nor the channel count, or a sample period
+    /// that is not finite and positive.
+    pub fn with_metadata(mut self, metadata: ModelMetadata) -> Result<Self, IdentificationError> {
+        for (what, names, n) in [
+            ("output_names", &metadata.output_names, self.n_outputs()),
+            ("control_names", &metadata.control_names, self.n_controls()),
+            (
+                "disturbance_names",
+                &metadata.disturbance_names,
+                self.n_disturbances(),
+            ),
+        ] {
+            if !names.is_empty() && names.len() != n {
+                return Err(coef_error(format!(
+                    "{what} has {} names for {n} channels",
+                    names.len()
+                )));
+            }
+        }
+        if let Some(dt) = metadata.sample_time_s
+            && !(dt.is_finite() && dt > 0.0)
+        {
+            return Err(coef_error(format!(
+                "sample_time_s must be finite and > 0, got {dt}"
+            )));
+        }
+        self.metadata = metadata;
+        Ok(self)
+    }
+
+    /// Channel names and sample period.
+    #[must_use]
+    pub fn metadata(&self) -> &ModelMetadata {
+        &self.metadata
     }
 
     /// ARX order `p`.
@@ -465,6 +537,8 @@ struct ArxModelFile {
     eta: Vec<Vec<Vec<f64>>>,
     offset: Vec<f64>,
     fit: Option<FitReport>,
+    #[serde(default)]
+    metadata: ModelMetadata,
 }
 
 impl Serialize for ArxModel {
@@ -483,6 +557,7 @@ impl Serialize for ArxModel {
             eta: self.eta.iter().map(to_rows).collect(),
             offset: self.offset.clone(),
             fit: self.fit.clone(),
+            metadata: self.metadata.clone(),
         }
         .serialize(s)
     }
@@ -538,6 +613,6 @@ impl<'de> Deserialize<'de> for ArxModel {
             )));
         }
         model.fit = f.fit;
-        Ok(model)
+        model.with_metadata(f.metadata).map_err(D::Error::custom)
     }
 }

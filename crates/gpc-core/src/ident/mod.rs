@@ -125,5 +125,6 @@ pub(crate) fn assemble(
             fit,
             ridge: spec.ridge,
         }),
+        metadata: crate::model::ModelMetadata::default(),
     }
 }
