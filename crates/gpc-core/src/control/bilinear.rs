@@ -7,12 +7,15 @@ use super::prediction::{BeyondControlHorizon, PredictionMatrices};
 use super::settings::{GpcSettings, WarmUp, weight_factor};
 use crate::error::ControlError;
 use crate::model::ArxModel;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt::factor::{cholesky_in_place, cholesky_in_place_scratch};
 use faer::linalg::matmul::matmul;
 use faer::linalg::solvers::SolveLstsq;
 use faer::linalg::triangular_solve::{
     solve_lower_triangular_in_place, solve_unit_lower_triangular_in_place,
     solve_upper_triangular_in_place,
 };
+use faer::reborrow::ReborrowMut;
 use faer::{Accum, Mat, Par};
 use serde::{Deserialize, Serialize};
 
@@ -50,8 +53,10 @@ pub struct BilinearSettings {
     pub method: BilinearMethod,
     /// Iteration cap. Default 5 (`gpc.md` §5.4 c).
     pub max_iterations: usize,
-    /// Convergence: the step is accepted as converged when
-    /// `‖δu_f‖ ≤ tolerance·(1 + ‖u_f‖)`. Default `1e-8`.
+    /// Convergence: the iteration stops when `‖δu_f‖ ≤ tolerance·(1 + ‖u_f‖)` or the cost
+    /// falls by less than `tolerance²` relative. Default `1e-4`: Gauss–Newton converges
+    /// linearly on this non-zero-residual problem, and no actuator resolves its command
+    /// more finely than 0.01 %.
     pub tolerance: f64,
 }
 
@@ -61,7 +66,7 @@ impl Default for BilinearSettings {
             gpc: GpcSettings::default(),
             method: BilinearMethod::GaussNewton,
             max_iterations: 5,
-            tolerance: 1e-8,
+            tolerance: 1e-4,
         }
     }
 }
@@ -91,8 +96,9 @@ pub enum BilinearStatus {
 pub struct BilinearGpc {
     settings: BilinearSettings,
     pm: PredictionMatrices,
-    q: Mat<f64>,
-    r: Mat<f64>,
+    /// Per-step weights `Q₁`, `R₁` (`Q = I ⊗ Q₁`, `R = I ⊗ R₁`).
+    q1: Mat<f64>,
+    r1: Mat<f64>,
     /// Linear-law gain `K` (fallback and frozen coupling at `ŷ` with no bilinear future).
     k: Mat<f64>,
     coupling: Vec<usize>,
@@ -111,7 +117,9 @@ pub struct BilinearGpc {
     jac: Mat<f64>,
     lower: Mat<f64>,
     qj: Mat<f64>,
-    hess: Mat<f64>,
+    /// `n × n` column-major: the Gauss–Newton Hessian, then its Cholesky factor.
+    hess: Vec<f64>,
+    chol: CholScratch,
     grad: Mat<f64>,
     have_solution: bool,
     status: BilinearStatus,
@@ -174,10 +182,11 @@ impl BilinearGpc {
             jac: Mat::zeros(rows, n),
             lower: Mat::zeros(rows, rows),
             qj: Mat::zeros(rows, n),
-            hess: Mat::zeros(n, n),
+            hess: vec![0.0; n * n],
+            chol: CholScratch::new(n),
             grad: Mat::zeros(n, 1),
-            q: kron_eye(hp, &q1),
-            r: kron_eye(hc, &r1),
+            q1,
+            r1,
             k,
             coupling,
             pm,
@@ -221,22 +230,18 @@ impl BilinearGpc {
 
     /// Index of the command block applied at future step `j` (`None`: zero command).
     fn block_of(&self, j: usize) -> Option<usize> {
-        let hc = self.pm.horizons.control;
-        if j < hc {
-            Some(j)
-        } else if self.pm.horizons.beyond_control == BeyondControlHorizon::Hold {
-            Some(hc - 1)
-        } else {
-            None
-        }
+        block_index(&self.pm.horizons, j)
     }
 
-    /// `y_f(u)` by forward substitution (`gpc.md` §5.3), storing the products in `w_f`.
+    /// `y_f(u)` by forward substitution (`gpc.md` §5.3), storing the products in `w_f`:
+    /// once `y(t+j)` is final, `w(t+j)` follows and feeds the later rows through the
+    /// columns of `T_w` (column-oriented, so every access is a contiguous slice).
     fn predict(&mut self, use_try: bool) {
         let (m, rc) = (self.hist.m, self.hist.rc);
         let hp = self.pm.horizons.prediction;
         let mc = self.coupling.len();
         let nw = rc * mc;
+        let rows = hp * m;
         let u = if use_try { &self.u_try } else { &self.u_f };
         matmul(
             self.y_f.as_mut(),
@@ -246,21 +251,26 @@ impl BilinearGpc {
             1.0,
             Par::Seq,
         );
+        let y = self.y_f.col_as_slice_mut(0);
+        for (yv, fv) in y.iter_mut().zip(self.f.col_as_slice(0)) {
+            *yv += fv;
+        }
+        let w = self.w_f.col_as_slice_mut(0);
+        let horizons = self.pm.horizons;
         for j in 0..hp {
-            for a in 0..m {
-                let mut acc = self.y_f[(j * m + a, 0)] + self.f[(j * m + a, 0)];
-                for c in 0..j {
-                    for e in 0..nw {
-                        acc += self.pm.tw[(j * m + a, c * nw + e)] * self.w_f[(c * nw + e, 0)];
-                    }
-                }
-                self.y_f[(j * m + a, 0)] = acc;
-            }
-            let blk = self.block_of(j);
+            let blk = block_index(&horizons, j);
             for jj in 0..rc {
                 let uj = blk.map_or(0.0, |b| u[(b * rc + jj, 0)]);
                 for (qq, &o) in self.coupling.iter().enumerate() {
-                    self.w_f[(j * nw + jj * mc + qq, 0)] = uj * self.y_f[(j * m + o, 0)];
+                    let e = j * nw + jj * mc + qq;
+                    let we = uj * y[j * m + o];
+                    w[e] = we;
+                    if we != 0.0 {
+                        let col = self.pm.tw.col_as_slice(e);
+                        for row in (j + 1) * m..rows {
+                            y[row] += col[row] * we;
+                        }
+                    }
                 }
             }
         }
@@ -268,42 +278,31 @@ impl BilinearGpc {
 
     fn cost(&self, use_try: bool) -> f64 {
         let u = if use_try { &self.u_try } else { &self.u_f };
-        let rows = self.y_f.nrows();
-        let n = u.nrows();
-        let mut j = 0.0;
-        for a in 0..rows {
-            for b in 0..rows {
-                j += self.y_f[(a, 0)] * self.q[(a, b)] * self.y_f[(b, 0)];
-            }
-        }
-        for a in 0..n {
-            for b in 0..n {
-                j += u[(a, 0)] * self.r[(a, b)] * u[(b, 0)];
-            }
-        }
-        j
+        quad_block(&self.q1, self.y_f.as_ref()) + quad_block(&self.r1, u.as_ref())
     }
 
     /// Solves `(NᵀQN + R) x = −(NᵀQ e + R u)` for the Gauss–Newton step (or, with
     /// `frozen`, the linear frozen-coupling law `u = −(NᵀQN + R)⁻¹NᵀQ f`) into `u_try`.
     fn normal_step(&mut self, frozen: bool) -> bool {
+        let n = self.u_f.nrows();
+        mul_block_diag(&self.q1, self.jac.as_ref(), self.qj.as_mut());
+        let mut hess = faer::MatMut::from_column_major_slice_mut(&mut self.hess, n, n);
         matmul(
-            self.qj.as_mut(),
-            Accum::Replace,
-            self.q.as_ref(),
-            self.jac.as_ref(),
-            1.0,
-            Par::Seq,
-        );
-        matmul(
-            self.hess.as_mut(),
+            hess.rb_mut(),
             Accum::Replace,
             self.jac.transpose(),
             self.qj.as_ref(),
             1.0,
             Par::Seq,
         );
-        self.hess += &self.r;
+        let rc = self.r1.nrows();
+        for blk in 0..n / rc {
+            for i in 0..rc {
+                for j in 0..rc {
+                    hess[(blk * rc + i, blk * rc + j)] += self.r1[(i, j)];
+                }
+            }
+        }
         let res = if frozen { &self.f } else { &self.y_f };
         matmul(
             self.grad.as_mut(),
@@ -314,33 +313,39 @@ impl BilinearGpc {
             Par::Seq,
         );
         if !frozen {
-            matmul(
-                self.grad.as_mut(),
-                Accum::Add,
-                self.r.as_ref(),
-                self.u_f.as_ref(),
-                1.0,
-                Par::Seq,
-            );
+            for blk in 0..n / rc {
+                for i in 0..rc {
+                    let mut acc = 0.0;
+                    for j in 0..rc {
+                        acc += self.r1[(i, j)] * self.u_f[(blk * rc + j, 0)];
+                    }
+                    self.grad[(blk * rc + i, 0)] += acc;
+                }
+            }
         }
-        if !cholesky_lower_in_place(&mut self.hess) {
+        let hess = faer::MatMut::from_column_major_slice_mut(&mut self.hess, n, n);
+        if cholesky_in_place(
+            hess,
+            Default::default(),
+            Par::Seq,
+            MemStack::new(&mut self.chol.buf),
+            Default::default(),
+        )
+        .is_err()
+        {
             return false;
         }
-        solve_lower_triangular_in_place(self.hess.as_ref(), self.grad.as_mut(), Par::Seq);
-        solve_upper_triangular_in_place(
-            self.hess.as_ref().transpose(),
-            self.grad.as_mut(),
-            Par::Seq,
-        );
-        let n = self.u_f.nrows();
+        // Only the lower triangle holds the factor; the solves read nothing else.
+        let l = faer::MatRef::from_column_major_slice(&self.hess, n, n);
+        solve_lower_triangular_in_place(l, self.grad.as_mut(), Par::Seq);
+        solve_upper_triangular_in_place(l.transpose(), self.grad.as_mut(), Par::Seq);
+        let g = self.grad.col_as_slice(0);
+        let u0 = self.u_f.col_as_slice(0);
+        let out = self.u_try.col_as_slice_mut(0);
         for i in 0..n {
-            self.u_try[(i, 0)] = if frozen {
-                -self.grad[(i, 0)]
-            } else {
-                self.u_f[(i, 0)] - self.grad[(i, 0)]
-            };
+            out[i] = if frozen { -g[i] } else { u0[i] - g[i] };
         }
-        self.u_try.col(0).iter().all(|v| v.is_finite())
+        out.iter().all(|v| v.is_finite())
     }
 
     /// Builds `N = T + T_w W_u S` from `ŷ` (in `y_hat`) and, for Gauss–Newton, the Jacobian
@@ -352,18 +357,20 @@ impl BilinearGpc {
         let nw = rc * mc;
         let rows = hp * m;
         self.jac.copy_from(&self.pm.t);
+        let yh = self.y_hat.col_as_slice(0);
         for c in 0..hp {
             let Some(b) = self.block_of(c) else { continue };
             // T_w[:, c] (I_rc ⊗ S_c ŷ(t+c)) adds to the columns of command block b.
             for jj in 0..rc {
+                let dst = self.jac.col_as_slice_mut(b * rc + jj);
                 for (qq, &o) in self.coupling.iter().enumerate() {
-                    let yv = self.y_hat[(c * m + o, 0)];
+                    let yv = yh[c * m + o];
                     if yv == 0.0 {
                         continue;
                     }
-                    for row in 0..rows {
-                        self.jac[(row, b * rc + jj)] +=
-                            self.pm.tw[(row, c * nw + jj * mc + qq)] * yv;
+                    let col = self.pm.tw.col_as_slice(c * nw + jj * mc + qq);
+                    for row in (c + 1) * m..rows {
+                        dst[row] += col[row] * yv;
                     }
                 }
             }
@@ -371,7 +378,7 @@ impl BilinearGpc {
         if !gauss_newton {
             return;
         }
-        // L = I − T_w W_y, unit lower triangular.
+        // L = I − T_w W_y, unit lower triangular (its unit diagonal is implied).
         self.lower.fill(0.0);
         for c in 0..hp {
             let blk = self.block_of(c);
@@ -381,9 +388,10 @@ impl BilinearGpc {
                     continue;
                 }
                 for (qq, &o) in self.coupling.iter().enumerate() {
-                    for row in 0..rows {
-                        self.lower[(row, c * m + o)] -=
-                            self.pm.tw[(row, c * nw + jj * mc + qq)] * uj;
+                    let col = self.pm.tw.col_as_slice(c * nw + jj * mc + qq);
+                    let dst = self.lower.col_as_slice_mut(c * m + o);
+                    for row in (c + 1) * m..rows {
+                        dst[row] -= col[row] * uj;
                     }
                 }
             }
@@ -419,19 +427,32 @@ impl BilinearGpc {
             return Ok(&self.u);
         }
         // Free response f = B u_p + A y_p + B_w w_p.
-        let rows = self.f.nrows();
-        for row in 0..rows {
-            let mut acc = 0.0;
-            for (j, v) in self.hist.u_p().iter().enumerate() {
-                acc += self.pm.b[(row, j)] * v;
-            }
-            for (j, v) in self.hist.y_p().iter().enumerate() {
-                acc += self.pm.a[(row, j)] * v;
-            }
-            for (j, v) in self.w_p.iter().enumerate() {
-                acc += self.pm.bw[(row, j)] * v;
-            }
-            self.f[(row, 0)] = acc;
+        let (up, yp, wp) = (col(self.hist.u_p()), col(self.hist.y_p()), col(&self.w_p));
+        matmul(
+            self.f.as_mut(),
+            Accum::Replace,
+            self.pm.b.as_ref(),
+            up,
+            1.0,
+            Par::Seq,
+        );
+        matmul(
+            self.f.as_mut(),
+            Accum::Add,
+            self.pm.a.as_ref(),
+            yp,
+            1.0,
+            Par::Seq,
+        );
+        if !self.w_p.is_empty() {
+            matmul(
+                self.f.as_mut(),
+                Accum::Add,
+                self.pm.bw.as_ref(),
+                wp,
+                1.0,
+                Par::Seq,
+            );
         }
         self.status = match self.settings.method {
             BilinearMethod::GaussNewton => self.gauss_newton(),
@@ -439,20 +460,25 @@ impl BilinearGpc {
                 fixed_point_iterations,
             } => self.frozen(fixed_point_iterations, y_prev),
         };
-        if self.status == BilinearStatus::FellBack {
+        // The fallback goes to the output only: `u_f` keeps the last iterate, the better
+        // warm start for the next step.
+        let applied = if self.status == BilinearStatus::FellBack {
             matmul(
-                self.u_f.as_mut(),
+                self.u_try.as_mut(),
                 Accum::Replace,
                 self.k.as_ref(),
                 self.f.as_ref(),
                 1.0,
                 Par::Seq,
             );
+            &self.u_try
+        } else {
+            &self.u_f
+        };
+        for i in 0..rc {
+            self.u[i] = applied[(i, 0)];
         }
         self.have_solution = true;
-        for i in 0..rc {
-            self.u[i] = self.u_f[(i, 0)];
-        }
         self.u_last.copy_from_slice(&self.u);
         let _ = m;
         Ok(&self.u)
@@ -480,9 +506,10 @@ impl BilinearGpc {
     fn gauss_newton(&mut self) -> BilinearStatus {
         self.shift_previous();
         let tol = self.settings.tolerance;
+        self.predict(false);
+        let mut j0 = self.cost(false);
         for it in 1..=self.settings.max_iterations {
-            self.predict(false);
-            let j0 = self.cost(false);
+            // Here `y_f` is the prediction for `u_f` and `j0` its cost.
             self.y_hat.copy_from(&self.y_f);
             self.jacobian(true);
             if !self.normal_step(false) {
@@ -491,10 +518,12 @@ impl BilinearGpc {
             // Backtracking on the exact cost.
             let mut step_norm = 0.0;
             let mut accepted = false;
+            let mut j_new = j0;
             for _ in 0..6 {
                 self.predict(true);
                 let j1 = self.cost(true);
                 if j1 <= j0 * (1.0 + 1e-14) + 1e-300 {
+                    j_new = j1;
                     step_norm = (0..self.u_f.nrows())
                         .map(|i| (self.u_try[(i, 0)] - self.u_f[(i, 0)]).powi(2))
                         .sum::<f64>()
@@ -507,12 +536,16 @@ impl BilinearGpc {
                     self.u_try[(i, 0)] = 0.5 * (self.u_try[(i, 0)] + self.u_f[(i, 0)]);
                 }
             }
-            let unorm = self.u_f.norm_l2();
-            if !accepted || step_norm <= tol * (1.0 + unorm) {
-                // No descent left (or a tiny step): a stationary point of the cost.
+            if !accepted {
+                // No descent along the Gauss–Newton direction: a stationary point.
                 self.predict(false);
                 return BilinearStatus::Converged { iterations: it };
             }
+            let unorm = self.u_f.norm_l2();
+            if step_norm <= tol * (1.0 + unorm) || j0 - j_new <= tol * tol * j_new {
+                return BilinearStatus::Converged { iterations: it };
+            }
+            j0 = j_new;
         }
         BilinearStatus::FellBack
     }
@@ -586,30 +619,79 @@ impl BilinearGpc {
     }
 }
 
-/// Dense Cholesky `A = L Lᵀ` in place (lower triangle; the strict upper triangle is
-/// zeroed), without scratch memory. Returns `false` if `A` is not positive definite.
-pub(crate) fn cholesky_lower_in_place(a: &mut Mat<f64>) -> bool {
-    let n = a.nrows();
-    for j in 0..n {
-        let mut d = a[(j, j)];
-        for k in 0..j {
-            d -= a[(j, k)] * a[(j, k)];
-        }
-        if !(d > 0.0 && d.is_finite()) {
-            return false;
-        }
-        let d = d.sqrt();
-        a[(j, j)] = d;
-        for i in j + 1..n {
-            let mut v = a[(i, j)];
-            for k in 0..j {
-                v -= a[(i, k)] * a[(j, k)];
-            }
-            a[(i, j)] = v / d;
-        }
-        for i in 0..j {
-            a[(i, j)] = 0.0;
+/// Scratch memory of faer's Cholesky, sized once (cloning sizes a new one).
+struct CholScratch {
+    n: usize,
+    buf: MemBuffer,
+}
+
+impl CholScratch {
+    fn new(n: usize) -> Self {
+        Self {
+            n,
+            buf: MemBuffer::new(cholesky_in_place_scratch::<f64>(
+                n,
+                Par::Seq,
+                Default::default(),
+            )),
         }
     }
-    true
+}
+
+impl Clone for CholScratch {
+    fn clone(&self) -> Self {
+        Self::new(self.n)
+    }
+}
+
+impl std::fmt::Debug for CholScratch {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "CholScratch({})", self.n)
+    }
+}
+
+/// `xᵀ (I ⊗ W) x` for a column `x` of whole blocks.
+fn quad_block(w: &Mat<f64>, x: faer::MatRef<'_, f64>) -> f64 {
+    let b = w.nrows();
+    let mut acc = 0.0;
+    for blk in 0..x.nrows() / b {
+        for i in 0..b {
+            let xi = x[(blk * b + i, 0)];
+            for j in 0..b {
+                acc += xi * w[(i, j)] * x[(blk * b + j, 0)];
+            }
+        }
+    }
+    acc
+}
+
+/// `dst = (I ⊗ W) src`, one small GEMM per block row.
+fn mul_block_diag(w: &Mat<f64>, src: faer::MatRef<'_, f64>, mut dst: faer::MatMut<'_, f64>) {
+    let b = w.nrows();
+    for blk in 0..src.nrows() / b {
+        matmul(
+            dst.rb_mut().subrows_mut(blk * b, b),
+            Accum::Replace,
+            w.as_ref(),
+            src.subrows(blk * b, b),
+            1.0,
+            Par::Seq,
+        );
+    }
+}
+
+/// Index of the command block applied at future step `j` (`None`: zero command).
+fn block_index(h: &super::prediction::Horizons, j: usize) -> Option<usize> {
+    if j < h.control {
+        Some(j)
+    } else if h.beyond_control == BeyondControlHorizon::Hold {
+        Some(h.control - 1)
+    } else {
+        None
+    }
+}
+
+/// A slice as a column view.
+fn col(x: &[f64]) -> faer::MatRef<'_, f64> {
+    faer::MatRef::from_column_major_slice(x, x.len(), 1)
 }

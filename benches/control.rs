@@ -1,0 +1,217 @@
+//! Control benchmarks at the report's size (m = 3, r_c = 4, r_d = 4, p = h_p = h_c = h_d = 8):
+//! gain construction, the unconstrained `step`, the bGPC step (Gauss–Newton, at most 5
+//! iterations) and the constrained step when no constraint binds and when the QP must be
+//! solved. The model is a seeded random stable ARX model of the report's dimensions with
+//! force-like command scaling (β ~ 1e-4 per N), so R = 1e-7 is in its intended range.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use gpc_core::control::{
+    BilinearGpc, BilinearSettings, BilinearStatus, ConstrainedGpc, ConstrainedStatus,
+    ConstraintSettings, GpcController, GpcGains, GpcSettings, Variant, WarmUp,
+};
+use gpc_core::{ArxCoefficients, ArxModel};
+use ridectl_workspace::{gaussian, rng};
+use std::hint::black_box;
+
+fn report_model(bilinear: bool) -> ArxModel {
+    let mut r = rng(1);
+    let (p, m, rc, rd) = (8, 3, 4, if bilinear { 0 } else { 4 });
+    ArxModel::from_coefficients(ArxCoefficients {
+        alpha: (0..p)
+            .map(|i| gaussian(&mut r, m, m) * faer::Scale(0.4 / (1 + i) as f64))
+            .collect(),
+        beta: (0..=p)
+            .map(|_| gaussian(&mut r, m, rc) * faer::Scale(1e-4))
+            .collect(),
+        gamma: if rd > 0 {
+            (0..=p).map(|_| gaussian(&mut r, m, rd)).collect()
+        } else {
+            vec![]
+        },
+        eta: if bilinear {
+            (0..p)
+                .map(|_| gaussian(&mut r, m, rc * m) * faer::Scale(2e-5))
+                .collect()
+        } else {
+            vec![]
+        },
+        coupling: if bilinear { vec![0, 1, 2] } else { vec![] },
+        offset: vec![0.0; m],
+    })
+    .unwrap()
+}
+
+/// A seeded sequence of measured outputs and disturbances to drive the controllers.
+struct Signals {
+    y: Vec<[f64; 3]>,
+    d: Vec<[f64; 4]>,
+}
+
+fn signals() -> Signals {
+    let mut r = rng(2);
+    let g = gaussian(&mut r, 1024, 7);
+    Signals {
+        y: (0..1024)
+            .map(|k| [g[(k, 0)], g[(k, 1)] * 0.5, g[(k, 2)] * 0.2])
+            .collect(),
+        d: (0..1024)
+            .map(|k| {
+                [
+                    g[(k, 3)] * 0.01,
+                    g[(k, 4)] * 0.01,
+                    g[(k, 5)] * 0.01,
+                    g[(k, 6)] * 0.01,
+                ]
+            })
+            .collect(),
+    }
+}
+
+fn bench(c: &mut Criterion) {
+    let model = report_model(false);
+    let settings = GpcSettings::default();
+    c.bench_function("control/gains_report_size", |b| {
+        b.iter(|| black_box(GpcGains::new(black_box(&model), black_box(&settings)).unwrap()));
+    });
+    let gains = GpcGains::new(&model, &settings).unwrap();
+    let sig = signals();
+    let preview = vec![0.003; 32];
+    let mut ctrl = GpcController::new(gains.clone());
+    let mut k = 0;
+    c.bench_function("control/step_unconstrained", |b| {
+        b.iter(|| {
+            k = (k + 1) % 1024;
+            black_box(ctrl.step(&sig.y[k], &sig.d[k], &preview).unwrap()[0])
+        });
+    });
+
+    // Constrained, no constraint binds: limits far above the commands.
+    let mut loose =
+        ConstrainedGpc::new(gains.clone(), ConstraintSettings::symmetric(4, 1e12)).unwrap();
+    c.bench_function("control/step_constrained_inactive", |b| {
+        b.iter(|| {
+            k = (k + 1) % 1024;
+            let u = loose.step(&sig.y[k], &sig.d[k], &preview, &[]).unwrap()[0];
+            debug_assert_eq!(loose.status(), ConstrainedStatus::Unconstrained);
+            black_box(u)
+        });
+    });
+    // Constrained, the QP must be solved: a limit well inside the unconstrained commands.
+    let mut probe = GpcController::new(gains.clone());
+    let typical = (0..200)
+        .map(|k| {
+            probe
+                .step(&sig.y[k], &sig.d[k], &preview)
+                .unwrap()
+                .iter()
+                .fold(0.0f64, |a, v| a.max(v.abs()))
+        })
+        .skip(20)
+        .fold(0.0f64, f64::max);
+    let mut tight =
+        ConstrainedGpc::new(gains, ConstraintSettings::symmetric(4, 0.2 * typical)).unwrap();
+    let mut solved = 0usize;
+    c.bench_function("control/step_constrained_qp", |b| {
+        b.iter(|| {
+            k = (k + 1) % 1024;
+            let u = tight.step(&sig.y[k], &sig.d[k], &preview, &[]).unwrap()[0];
+            if matches!(tight.status(), ConstrainedStatus::Solved { .. }) {
+                solved += 1;
+            }
+            black_box(u)
+        });
+    });
+    eprintln!(
+        "constrained QP bench: {solved} steps solved the QP (limit {:.3e})",
+        0.2 * typical
+    );
+
+    let bmodel = report_model(true);
+    let bsettings = BilinearSettings {
+        gpc: GpcSettings::default()
+            .variant(Variant::Implicit)
+            .warm_up(WarmUp::ZeroHistory),
+        ..Default::default()
+    };
+    let mut bgpc = BilinearGpc::new(&bmodel, bsettings).unwrap();
+    let mut iters = [0usize; 7];
+    // Closed loop with the model itself as the plant plus a smooth 1–3 Hz output
+    // disturbance (body motion from the road): consecutive problems are close, as they are
+    // on a vehicle, so the warm start (previous solution shifted) is representative.
+    let plant = ArxPlant::new(&bmodel);
+    let mut plant = plant;
+    let mut y_prev = [0.0; 3];
+    let mut t = 0usize;
+    c.bench_function("control/step_bilinear_gauss_newton", |b| {
+        b.iter(|| {
+            let u: Vec<f64> = bgpc.step(&y_prev).unwrap().to_vec();
+            match bgpc.status() {
+                BilinearStatus::Converged { iterations } => iters[iterations.min(5)] += 1,
+                BilinearStatus::FellBack => iters[6] += 1,
+                _ => {}
+            }
+            t += 1;
+            let time = t as f64 * 0.01;
+            let s = |f: f64, ph: f64| (2.0 * std::f64::consts::PI * f * time + ph).sin();
+            let dist = [
+                s(1.1, 0.0) + 0.3 * s(2.9, 1.0),
+                0.5 * s(1.4, 2.0),
+                0.2 * s(2.2, 0.5),
+            ];
+            y_prev = plant.step(&u, &dist);
+            black_box(u[0])
+        });
+    });
+    eprintln!("bGPC iterations histogram [0..5, fell back]: {iters:?}");
+}
+
+/// A bilinear ARX model run as a plant: `y(t)` from its own past plus an additive
+/// disturbance.
+struct ArxPlant {
+    model: ArxModel,
+    y: Vec<[f64; 3]>,
+    u: Vec<[f64; 4]>,
+}
+
+impl ArxPlant {
+    fn new(model: &ArxModel) -> Self {
+        let p = model.order();
+        Self {
+            model: model.clone(),
+            y: vec![[0.0; 3]; p],
+            u: vec![[0.0; 4]; p + 1],
+        }
+    }
+
+    fn step(&mut self, u: &[f64], dist: &[f64; 3]) -> [f64; 3] {
+        let p = self.model.order();
+        self.u.remove(0);
+        self.u.push([u[0], u[1], u[2], u[3]]);
+        let mut y = *dist;
+        for (a, ya) in y.iter_mut().enumerate() {
+            for i in 1..=p {
+                let (yi, ui) = (self.y[p - i], self.u[p - i]);
+                for b in 0..3 {
+                    *ya += self.model.alpha(i)[(a, b)] * yi[b];
+                }
+                let eta = self.model.eta(i).unwrap();
+                for j in 0..4 {
+                    for (q, &o) in self.model.coupling().iter().enumerate() {
+                        *ya += eta[(a, j * 3 + q)] * ui[j] * yi[o];
+                    }
+                }
+            }
+            for i in 0..=p {
+                for j in 0..4 {
+                    *ya += self.model.beta(i)[(a, j)] * self.u[p - i][j];
+                }
+            }
+        }
+        self.y.remove(0);
+        self.y.push(y);
+        y
+    }
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

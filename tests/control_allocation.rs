@@ -1,0 +1,100 @@
+//! `step` of the runtime controllers allocates nothing: a counting global allocator
+//! watches a run of steps after the first one.
+
+use gpc_core::control::{
+    BilinearGpc, BilinearSettings, GpcController, GpcGains, GpcSettings, Variant, WarmUp,
+};
+use gpc_core::{ArxCoefficients, ArxModel};
+use ridectl_workspace::{gaussian, rng};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+struct Counting;
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// The report's sizes: m = 3, r_c = 4, r_d = 4, p = 8.
+fn report_model(bilinear: bool) -> ArxModel {
+    let mut r = rng(1);
+    let (p, m, rc, rd) = (8, 3, 4, if bilinear { 0 } else { 4 });
+    ArxModel::from_coefficients(ArxCoefficients {
+        alpha: (0..p)
+            .map(|_| gaussian(&mut r, m, m) * faer::Scale(0.1))
+            .collect(),
+        beta: (0..=p)
+            .map(|_| gaussian(&mut r, m, rc) * faer::Scale(1e-4))
+            .collect(),
+        gamma: if rd > 0 {
+            (0..=p).map(|_| gaussian(&mut r, m, rd)).collect()
+        } else {
+            vec![]
+        },
+        eta: if bilinear {
+            (0..p)
+                .map(|_| gaussian(&mut r, m, rc * m) * faer::Scale(1e-5))
+                .collect()
+        } else {
+            vec![]
+        },
+        coupling: if bilinear { vec![0, 1, 2] } else { vec![] },
+        offset: vec![0.0; m],
+    })
+    .unwrap()
+}
+
+#[test]
+fn runtime_steps_allocate_nothing() {
+    let mut gpc = GpcController::new(
+        GpcGains::new(
+            &report_model(false),
+            &GpcSettings::default().variant(Variant::Preview),
+        )
+        .unwrap(),
+    );
+    let mut bgpc = BilinearGpc::new(
+        &report_model(true),
+        BilinearSettings {
+            gpc: GpcSettings::default()
+                .variant(Variant::Implicit)
+                .warm_up(WarmUp::ZeroHistory),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let y = [0.1, -0.2, 0.05];
+    let d = [0.01, 0.0, -0.01, 0.02];
+    let preview = [0.003; 32];
+    // First steps may size lazily-initialised internals (none expected, but not asserted).
+    gpc.step(&y, &d, &preview).unwrap();
+    bgpc.step(&y).unwrap();
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    for k in 0..200 {
+        let s = (k as f64 * 0.1).sin();
+        let yk = [y[0] * s, y[1] * s, y[2] * s];
+        std::hint::black_box(gpc.step(&yk, &d, &preview).unwrap());
+        std::hint::black_box(bgpc.step(&yk).unwrap());
+    }
+    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    assert_eq!(
+        after - before,
+        0,
+        "{} allocations in 200 steps",
+        after - before
+    );
+}
