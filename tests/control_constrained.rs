@@ -206,3 +206,79 @@ fn loose_bounds_equal_the_unconstrained_controller_over_a_run() {
         }
     }
 }
+
+#[test]
+fn sequential_passivity_solves_and_keeps_the_applied_move_passive() {
+    // Output 1 of the model stands for the stroke velocity of actuator 0 and output 0 for
+    // actuator 1, so the sequential mode predicts both.
+    let model = random_model(31);
+    let gains = GpcGains::new(
+        &model,
+        &GpcSettings::default()
+            .horizons(4, 3, 3)
+            .q1(Weight::Diagonal(vec![1.0, 0.0]))
+            .r1_scalar(0.05)
+            .warm_up(WarmUp::ZeroHistory),
+    )
+    .unwrap();
+    let passivity = |mode| Passivity {
+        c_off: 0.2,
+        f_controllable: 0.5,
+        v_epsilon: 1e-3,
+        mode,
+    };
+    let mut s = ConstraintSettings::symmetric(2, 5.0);
+    s.passivity = Some(passivity(PassivityMode::Sequential {
+        velocity_outputs: vec![1, 0],
+        passes: 3,
+    }));
+    let mut seq = ConstrainedGpc::new(gains.clone(), s.clone()).unwrap();
+    let mut first = ConstrainedGpc::new(
+        gains,
+        ConstraintSettings {
+            passivity: Some(passivity(PassivityMode::FirstMove)),
+            ..s.clone()
+        },
+    )
+    .unwrap();
+    let mut r = rng(32);
+    let y = gaussian(&mut r, 60, 2);
+    let d = gaussian(&mut r, 63, 1);
+    let mut differ = 0;
+    let mut solved = 0;
+    for k in 0..60 {
+        let v = [0.3 * y[(k, 1)], 0.3 * y[(k, 0)]];
+        let pv = [d[(k + 1, 0)], d[(k + 2, 0)], d[(k + 3, 0)]];
+        let a = seq
+            .step(&[y[(k, 0)], y[(k, 1)]], &[d[(k, 0)]], &pv, &v)
+            .unwrap()
+            .to_vec();
+        let b = first
+            .step(&[y[(k, 0)], y[(k, 1)]], &[d[(k, 0)]], &pv, &v)
+            .unwrap()
+            .to_vec();
+        if matches!(seq.status(), ConstrainedStatus::Solved { .. }) {
+            solved += 1;
+        }
+        for i in 0..2 {
+            let (lo, hi) = s.passivity.as_ref().unwrap().interval(v[i]);
+            if !matches!(seq.status(), ConstrainedStatus::Fallback { .. }) {
+                assert!(
+                    a[i] >= lo && a[i] <= hi,
+                    "step {k}: {a:?} outside [{lo}, {hi}]"
+                );
+            }
+            if (a[i] - b[i]).abs() > 1e-9 {
+                differ += 1;
+            }
+        }
+        // Later moves (constrained by predicted velocities) stay within the box.
+        for &x in &seq.future_commands()[2..] {
+            assert!(x.abs() <= 5.0 + 1e-9);
+        }
+    }
+    println!(
+        "sequential passivity: {solved} QP solves in 60 steps, {differ} commands differ from first-move mode"
+    );
+    assert!(solved > 0, "the test never exercised the QP");
+}
