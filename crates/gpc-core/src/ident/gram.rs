@@ -11,7 +11,7 @@
 //! `O(n_c·n_ext·N)` flops instead of `O(n_ext²·N)`.
 
 use faer::linalg::matmul::matmul;
-use faer::reborrow::ReborrowMut;
+use faer::reborrow::{Reborrow, ReborrowMut};
 use faer::{Accum, MatMut, MatRef, Par};
 
 /// The `n_ext × N` extended regressor `Xᵀ` of one experiment as a view of its samples.
@@ -21,13 +21,14 @@ pub(crate) fn xt_view(z_segment: &[f64], nc: usize, p: usize) -> MatRef<'_, f64>
     MatRef::from_column_major_slice_with_stride(z_segment, nc * (p + 1), windows, nc)
 }
 
-/// Adds one experiment's Gram matrix to `gram` (`n_ext × n_ext`, both triangles) and its
+/// Adds one experiment's Gram matrix to `gram` (`n_ext × n_ext` column-major, both
+/// triangles) and its
 /// window sums `Σ_k x(k)` to `sums`. `base` is scratch of size `n_c × n_ext`.
 pub(crate) fn accumulate(
     z_segment: &[f64],
     nc: usize,
     p: usize,
-    mut gram: MatMut<'_, f64>,
+    gram: &mut [f64],
     mut base: MatMut<'_, f64>,
     sums: &mut [f64],
 ) {
@@ -45,6 +46,9 @@ pub(crate) fn accumulate(
         Par::Seq,
     );
     let z = |k: usize, c: usize| z_segment[k * nc + c];
+    let stride = n_ext;
+    let g = gram;
+    let base = base.rb();
     for delta in 0..=p {
         for c1 in 0..nc {
             let c2_end = if delta == 0 { c1 + 1 } else { nc };
@@ -53,9 +57,9 @@ pub(crate) fn accumulate(
                 let mut value = base[(c1, b2 * nc + c2)];
                 loop {
                     let (i, j) = (b1 * nc + c1, b2 * nc + c2);
-                    gram[(i, j)] += value;
+                    g[i + j * stride] += value;
                     if i != j {
-                        gram[(j, i)] += value;
+                        g[j + i * stride] += value;
                     }
                     if b2 == 0 {
                         break;
@@ -77,5 +81,4 @@ pub(crate) fn accumulate(
             }
         }
     }
-    debug_assert_eq!(gram.nrows(), n_ext);
 }

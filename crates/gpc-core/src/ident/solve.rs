@@ -78,10 +78,32 @@ pub(crate) fn normal_equations(
     let reg = &layout.regressors;
     let tgt = &layout.targets;
     let mean = |e: usize| if centre { sums[e] / weight } else { 0.0 };
-    let cov = |i: usize, j: usize| gram[(i, j)] - weight * mean(i) * mean(j);
-    let a = Mat::from_fn(reg.len(), reg.len(), |i, j| cov(reg[i], reg[j]));
-    let b = Mat::from_fn(reg.len(), tgt.len(), |i, a| cov(reg[i], tgt[a]));
-    let yy: Vec<f64> = tgt.iter().map(|&t| cov(t, t)).collect();
+    let reg_mean: Vec<f64> = reg.iter().map(|&e| mean(e)).collect();
+    let tgt_mean: Vec<f64> = tgt.iter().map(|&e| mean(e)).collect();
+    let n = reg.len();
+    let mut a = Mat::<f64>::zeros(n, n);
+    for (j, &ej) in reg.iter().enumerate() {
+        let src = gram.col(ej);
+        let shift = weight * reg_mean[j];
+        let dst = a.col_as_slice_mut(j);
+        for (i, &ei) in reg.iter().enumerate() {
+            dst[i] = src[ei] - shift * reg_mean[i];
+        }
+    }
+    let mut b = Mat::<f64>::zeros(n, tgt.len());
+    for (t, &et) in tgt.iter().enumerate() {
+        let src = gram.col(et);
+        let shift = weight * tgt_mean[t];
+        let dst = b.col_as_slice_mut(t);
+        for (i, &ei) in reg.iter().enumerate() {
+            dst[i] = src[ei] - shift * reg_mean[i];
+        }
+    }
+    let yy: Vec<f64> = tgt
+        .iter()
+        .zip(&tgt_mean)
+        .map(|(&t, mu)| gram[(t, t)] - weight * mu * mu)
+        .collect();
     let tss = tgt
         .iter()
         .map(|&t| {
@@ -94,8 +116,8 @@ pub(crate) fn normal_equations(
         b,
         tss,
         yy,
-        reg_mean: reg.iter().map(|&e| mean(e)).collect(),
-        tgt_mean: tgt.iter().map(|&e| mean(e)).collect(),
+        reg_mean,
+        tgt_mean,
     }
 }
 
@@ -153,7 +175,7 @@ pub(crate) fn gram_condition(a: MatRef<'_, f64>, shift: f64, l: MatRef<'_, f64>)
 fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solution> {
     let (nc, p, m) = (layout.nc, layout.p, layout.m);
     let n_ext = layout.n_ext();
-    let mut g = Mat::<f64>::zeros(n_ext, n_ext);
+    let mut g = vec![0.0; n_ext * n_ext];
     let mut base = Mat::<f64>::zeros(nc, n_ext);
     let mut sums = vec![0.0; n_ext];
     for &(start, len) in &prep.segments {
@@ -161,11 +183,12 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
             continue;
         }
         let seg = &prep.z[start * nc..(start + len) * nc];
-        gram::accumulate(seg, nc, p, g.as_mut(), base.as_mut(), &mut sums);
+        gram::accumulate(seg, nc, p, &mut g, base.as_mut(), &mut sums);
     }
     let windows = prep.windows(p);
     let w = windows as f64;
-    let ne = normal_equations(layout, g.as_ref(), &sums, w, spec.remove_mean);
+    let g = MatRef::from_column_major_slice(&g, n_ext, n_ext);
+    let ne = normal_equations(layout, g, &sums, w, spec.remove_mean);
     let shift = spec.ridge * w;
     let l = cholesky(ne.a.as_ref(), shift)?;
     let condition = gram_condition(ne.a.as_ref(), shift, l.as_ref());
@@ -242,18 +265,22 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
         });
         cholesky_solve(l.as_ref(), delta.as_mut());
         // RSS after the step from the residual before it (no cancellation).
+        let ad = &ne.a * &delta;
         for a in 0..m {
-            let rr: f64 = r.col(a).iter().map(|v| v * v).sum();
-            let mut gd = 0.0;
-            let mut dgd = 0.0;
-            for i in 0..n {
-                gd += grad_ext[(layout.regressors[i], a)] * delta[(i, a)];
-                let mut row_sum = 0.0;
-                for j in 0..n {
-                    row_sum += ne.a[(i, j)] * delta[(j, a)];
-                }
-                dgd += delta[(i, a)] * row_sum;
-            }
+            let rr: f64 = r.col_as_slice(a).iter().map(|v| v * v).sum();
+            let g = grad_ext.col_as_slice(a);
+            let gd: f64 = layout
+                .regressors
+                .iter()
+                .zip(delta.col_as_slice(a))
+                .map(|(&e, d)| g[e] * d)
+                .sum();
+            let dgd: f64 = delta
+                .col_as_slice(a)
+                .iter()
+                .zip(ad.col_as_slice(a))
+                .map(|(d, x)| d * x)
+                .sum();
             rss[a] = (rr + 2.0 * gd + dgd).max(0.0);
         }
         let step = delta.norm_l2();
