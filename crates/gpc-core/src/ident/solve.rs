@@ -204,7 +204,11 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
     let mut theta_ext = Mat::<f64>::zeros(n_ext, m);
     let mut r = Mat::<f64>::zeros(windows, m);
     let mut grad_ext = Mat::<f64>::zeros(n_ext, m);
-    let steps = if condition > 1e3 { 2 } else { 1 };
+    // One refinement step contracts the normal-equation error by about cond(V)²·ε; at the
+    // Gram limit (cond ≤ 3e4 by default) that is ≤ 2e-7, so one step already lands at the
+    // accuracy of the residual itself (QR grade). A second step is taken only for a
+    // user-raised limit, where the contraction is weaker.
+    let steps = if condition * condition * f64::EPSILON > 1e-6 { 2 } else { 1 };
     let mut rss = vec![0.0; m];
     let mut last_step = f64::INFINITY;
     for _ in 0..steps {
