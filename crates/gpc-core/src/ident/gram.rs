@@ -11,7 +11,7 @@
 //! `O(n_c·n_ext·N)` flops instead of `O(n_ext²·N)`.
 
 use faer::linalg::matmul::matmul;
-use faer::reborrow::{Reborrow, ReborrowMut};
+use faer::reborrow::ReborrowMut;
 use faer::{Accum, MatMut, MatRef, Par};
 
 /// The `n_ext × N` extended regressor `Xᵀ` of one experiment as a view of its samples.
@@ -46,27 +46,57 @@ pub(crate) fn accumulate(
         Par::Seq,
     );
     let z = |k: usize, c: usize| z_segment[k * nc + c];
-    let stride = n_ext;
+    let row = |k: usize| &z_segment[k * nc..(k + 1) * nc];
     let g = gram;
-    let base = base.rb();
+    // For each lag difference Δ = b₁ − b₂ keep the whole n_c × n_c block E (column-major,
+    // E[c₁ + c₂·n_c]) and slide it one slot older at a time with a rank-2 update: the
+    // sample entering at the head minus the one leaving at the tail.
+    let mut e = vec![0.0; nc * nc];
     for delta in 0..=p {
-        for c1 in 0..nc {
-            let c2_end = if delta == 0 { c1 + 1 } else { nc };
-            for c2 in 0..c2_end {
-                let (mut b1, mut b2) = (p, p - delta);
-                let mut value = base[(c1, b2 * nc + c2)];
-                loop {
-                    let (i, j) = (b1 * nc + c1, b2 * nc + c2);
-                    g[i + j * stride] += value;
-                    if i != j {
-                        g[j + i * stride] += value;
+        for c2 in 0..nc {
+            for c1 in 0..nc {
+                e[c1 + c2 * nc] = base[(c1, (p - delta) * nc + c2)];
+            }
+        }
+        if delta == 0 {
+            // The GEMM computes (c₁, c₂) and (c₂, c₁) separately; make the block exactly
+            // symmetric so the Gram matrix is.
+            for c2 in 0..nc {
+                for c1 in 0..c2 {
+                    let v = 0.5 * (e[c1 + c2 * nc] + e[c2 + c1 * nc]);
+                    e[c1 + c2 * nc] = v;
+                    e[c2 + c1 * nc] = v;
+                }
+            }
+        }
+        let (mut b1, mut b2) = (p, p - delta);
+        loop {
+            // Block (b₁, b₂) of the Gram matrix and its mirror (b₂, b₁) = Eᵀ.
+            for c2 in 0..nc {
+                let col = (b2 * nc + c2) * n_ext + b1 * nc;
+                for (dst, v) in g[col..col + nc].iter_mut().zip(&e[c2 * nc..(c2 + 1) * nc]) {
+                    *dst += v;
+                }
+            }
+            if delta > 0 {
+                for c1 in 0..nc {
+                    let col = (b1 * nc + c1) * n_ext + b2 * nc;
+                    for c2 in 0..nc {
+                        g[col + c2] += e[c1 + c2 * nc];
                     }
-                    if b2 == 0 {
-                        break;
-                    }
-                    b1 -= 1;
-                    b2 -= 1;
-                    value += z(b1, c1) * z(b2, c2) - z(windows + b1, c1) * z(windows + b2, c2);
+                }
+            }
+            if b2 == 0 {
+                break;
+            }
+            b1 -= 1;
+            b2 -= 1;
+            let (h1, h2) = (row(b1), row(b2));
+            let (t1, t2) = (row(windows + b1), row(windows + b2));
+            for c2 in 0..nc {
+                let (hv, tv) = (h2[c2], t2[c2]);
+                for (c1, ev) in e[c2 * nc..(c2 + 1) * nc].iter_mut().enumerate() {
+                    *ev += h1[c1] * hv - t1[c1] * tv;
                 }
             }
         }

@@ -208,7 +208,11 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
     // Gram limit (cond ≤ 3e4 by default) that is ≤ 2e-7, so one step already lands at the
     // accuracy of the residual itself (QR grade). A second step is taken only for a
     // user-raised limit, where the contraction is weaker.
-    let steps = if condition * condition * f64::EPSILON > 1e-6 { 2 } else { 1 };
+    let steps = if condition * condition * f64::EPSILON > 1e-6 {
+        2
+    } else {
+        1
+    };
     let mut rss = vec![0.0; m];
     let mut last_step = f64::INFINITY;
     for _ in 0..steps {
