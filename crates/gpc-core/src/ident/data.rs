@@ -84,6 +84,18 @@ pub(crate) fn check_experiment(
     rc: usize,
     rd: usize,
 ) -> Result<(), IdentificationError> {
+    check_shapes(index, exp, m, rc, rd)?;
+    check_finite(index, exp)
+}
+
+/// Shapes only: rows agree, columns match the spec, disturbances present iff expected.
+pub(crate) fn check_shapes(
+    index: usize,
+    exp: &Experiment<'_>,
+    m: usize,
+    rc: usize,
+    rd: usize,
+) -> Result<(), IdentificationError> {
     let len = exp.y.nrows();
     let shape = |array, dimension, expected, found| {
         if expected == found {
@@ -120,6 +132,11 @@ pub(crate) fn check_experiment(
             shape(DataArray::D, "rows", len, d.nrows())?;
         }
     }
+    Ok(())
+}
+
+/// The first NaN or ±inf, by array (u, y, d), then column, then row.
+pub(crate) fn check_finite(index: usize, exp: &Experiment<'_>) -> Result<(), IdentificationError> {
     let arrays = [
         (DataArray::U, Some(exp.u)),
         (DataArray::Y, Some(exp.y)),
@@ -202,7 +219,7 @@ pub(crate) fn prepare(
         return Err(IdentificationError::NoData);
     }
     for (i, exp) in experiments.iter().enumerate() {
-        check_experiment(i, exp, spec.n_outputs, spec.n_controls, spec.n_disturbances)?;
+        check_shapes(i, exp, spec.n_outputs, spec.n_controls, spec.n_disturbances)?;
     }
     let p = spec.order;
     let samples: usize = experiments.iter().map(Experiment::len).sum();
@@ -222,10 +239,42 @@ pub(crate) fn prepare(
     let mut z = vec![0.0; samples * nc];
     let mut segments = Vec::with_capacity(experiments.len());
     let mut start = 0;
-    for exp in experiments {
-        for k in 0..exp.len() {
-            let at = (start + k) * nc;
-            fill_slot(layout, exp, k, &mut z[at..at + nc]);
+    for (i, exp) in experiments.iter().enumerate() {
+        // Column by column (each source column is read in order, whatever its stride),
+        // checking finiteness on the way; the exact location is found only on error.
+        let seg = &mut z[start * nc..(start + exp.len()) * nc];
+        let mut finite = true;
+        let (rc, rd, m) = (layout.rc, layout.rd, layout.m);
+        let mut copy = |col: faer::ColRef<'_, f64>, c: usize| {
+            for (k, &v) in col.iter().enumerate() {
+                finite &= v.is_finite();
+                seg[k * nc + c] = v;
+            }
+        };
+        for c in 0..rc {
+            copy(exp.u.col(c), c);
+        }
+        if let Some(d) = exp.d {
+            for c in 0..rd {
+                copy(d.col(c), rc + c);
+            }
+        }
+        for a in 0..m {
+            copy(exp.y.col(a), rc + rd + a);
+        }
+        if !finite {
+            check_finite(i, exp)?;
+        }
+        let mc = layout.coupling.len();
+        if mc > 0 {
+            let w0 = rc + rd + m;
+            for slot in seg.chunks_exact_mut(nc) {
+                for j in 0..rc {
+                    for (q, &o) in layout.coupling.iter().enumerate() {
+                        slot[w0 + j * mc + q] = slot[j] * slot[rc + rd + o];
+                    }
+                }
+            }
         }
         segments.push((start, exp.len()));
         start += exp.len();
