@@ -1,0 +1,424 @@
+//! The 7-DOF full vehicle of vehicle.md §1.2 (ISO 8855 axes, small angles).
+
+use crate::corner::CornerModel;
+use crate::error::{ParamError, SensorError, StepError};
+use crate::force_element::{ELEMENT_STATES, ElementState, ForceElement};
+use crate::integrate::{Integrator, rk4_step_between};
+use crate::linear::LinearModel;
+use crate::params::FullCarParams;
+use crate::plant::{Plant, Quantity, check_inputs};
+use crate::road::WheelRoad;
+use crate::sensors::SensorModel;
+use nalgebra::{DMatrix, SVector};
+
+/// Number of vehicle states.
+pub const FULL_CAR_STATES: usize = 14;
+const NX: usize = FULL_CAR_STATES + 4 * ELEMENT_STATES;
+type X = SVector<f64, NX>;
+
+/// Quantities evaluated with a state derivative (end-of-step outputs).
+#[derive(Debug, Clone, Copy, Default)]
+struct Aux {
+    accel: [f64; 7],
+    tire: [f64; 4],
+    susp: [f64; 4],
+    element: [f64; 4],
+    road: [f64; 4],
+}
+
+/// The 7-DOF full vehicle: heave z, pitch θ (+ nose down), roll φ (+ left up) and four
+/// wheel hops, corners FL, FR, RL, RR.
+///
+/// State layout (`state()`, 14 entries, deviations from static equilibrium, SI):
+/// `[z, θ, φ, z_u1, z_u2, z_u3, z_u4, ż, θ̇, φ̇, ż_u1 … ż_u4]`.
+/// Per corner i at (x_i, y_i): body point `z_si = z − x_i θ + y_i φ`, suspension force on
+/// the body `F_i` (spring with bump stops, damper, actuator, force element, anti-roll bar),
+/// tire force `F_ti = max(−W_i, k_t (z_ri − z_ui) + c_t (ż_ri − ż_ui))`, and
+/// `m ż̈ = ΣF_i`, `I_yy θ̈ = −Σ x_i F_i`, `I_xx φ̈ = Σ y_i F_i`, `m_u z̈_ui = −F_i + F_ti`.
+#[derive(Debug, Clone)]
+pub struct FullCar {
+    params: FullCarParams,
+    corners: [CornerModel; 4],
+    pos_x: [f64; 4],
+    pos_y: [f64; 4],
+    /// −k_arb/t² on the left corners, +k_arb/t² on the right, N/m.
+    arb_signed: [f64; 4],
+    /// 1 / (m, I_yy, I_xx, m_u1 … m_u4).
+    inv_mass: [f64; 7],
+    integrator: Integrator,
+    steps: u64,
+    x: X,
+    aux: Aux,
+}
+
+impl FullCar {
+    /// Build from validated parameters and integration settings, at static equilibrium.
+    pub fn new(params: &FullCarParams, integrator: Integrator) -> Result<Self, ParamError> {
+        params.validate()?;
+        let w = params.static_wheel_loads_n();
+        let (a, b) = (params.cg_to_front_axle_m, params.cg_to_rear_axle_m);
+        let (tf, tr) = (params.track_front_m, params.track_rear_m);
+        let corners = [
+            CornerModel::from_corner(&params.front, w[0]),
+            CornerModel::from_corner(&params.front, w[1]),
+            CornerModel::from_corner(&params.rear, w[2]),
+            CornerModel::from_corner(&params.rear, w[3]),
+        ];
+        let arb = [
+            params.anti_roll_bar_front_nm_per_rad / (tf * tf),
+            params.anti_roll_bar_rear_nm_per_rad / (tr * tr),
+        ];
+        Ok(Self {
+            arb_signed: [-arb[0], arb[0], -arb[1], arb[1]],
+            corners,
+            pos_x: [a, a, -b, -b],
+            pos_y: [0.5 * tf, -0.5 * tf, 0.5 * tr, -0.5 * tr],
+            inv_mass: [
+                1.0 / params.sprung_mass_kg,
+                1.0 / params.pitch_inertia_kgm2,
+                1.0 / params.roll_inertia_kgm2,
+                1.0 / params.front.unsprung_mass_kg,
+                1.0 / params.front.unsprung_mass_kg,
+                1.0 / params.rear.unsprung_mass_kg,
+                1.0 / params.rear.unsprung_mass_kg,
+            ],
+            params: params.clone(),
+            integrator,
+            steps: 0,
+            x: X::zeros(),
+            aux: Aux::default(),
+        })
+    }
+
+    /// The parameters it was built from.
+    pub fn params(&self) -> &FullCarParams {
+        &self.params
+    }
+
+    /// Corner positions (x_i, y_i) relative to the CG, m.
+    pub fn corner_position_m(&self, corner: usize) -> Option<(f64, f64)> {
+        Some((*self.pos_x.get(corner)?, self.pos_y[corner]))
+    }
+
+    /// State derivative; generic over the state length so that the passive case integrates
+    /// only the 14 vehicle states (N = 14) and the element case the augmented 30 (N = NX).
+    #[inline]
+    fn deriv<const N: usize, const AUX: bool>(
+        &self,
+        x: &SVector<f64, N>,
+        zr: &[f64; 4],
+        vzr: &[f64; 4],
+        u: &[f64],
+        elements: &[Option<&mut dyn ForceElement>],
+        linear: bool,
+    ) -> (SVector<f64, N>, Aux) {
+        let mut dx = SVector::<f64, N>::zeros();
+        let mut aux = Aux::default();
+        if AUX {
+            aux.road = *zr;
+        }
+        let (z, th, ph) = (x[0], x[1], x[2]);
+        let (vz, vth, vph) = (x[7], x[8], x[9]);
+        let mut s = [0.0; 4];
+        let mut v = [0.0; 4];
+        for i in 0..4 {
+            s[i] = z - self.pos_x[i] * th + self.pos_y[i] * ph - x[3 + i];
+            v[i] = vz - self.pos_x[i] * vth + self.pos_y[i] * vph - x[10 + i];
+        }
+        let mut sum_f = 0.0;
+        let mut sum_xf = 0.0;
+        let mut sum_yf = 0.0;
+        for i in 0..4 {
+            let c = &self.corners[i];
+            let mut f = c.suspension_force_n(s[i], v[i], linear) + u[i];
+            // Anti-roll bar: ∓ (k_arb / t²) (s_L − s_R) on the left / right corner.
+            let axle = i / 2;
+            let d = s[2 * axle] - s[2 * axle + 1];
+            f += self.arb_signed[i] * d;
+            if N >= NX
+                && let Some(Some(e)) = elements.get(i)
+            {
+                let off = FULL_CAR_STATES + i * ELEMENT_STATES;
+                let mut st: ElementState = [0.0; ELEMENT_STATES];
+                st.copy_from_slice(&x.as_slice()[off..off + ELEMENT_STATES]);
+                let mut rate: ElementState = [0.0; ELEMENT_STATES];
+                let fe = e.evaluate(s[i], v[i], &st, &mut rate);
+                if AUX {
+                    aux.element[i] = fe;
+                }
+                f += fe;
+                for k in 0..ELEMENT_STATES {
+                    dx[off + k] = rate[k];
+                }
+            }
+            let ft = c.tire_force_n(zr[i] - x[3 + i], vzr[i] - x[10 + i], linear);
+            if AUX {
+                aux.susp[i] = f;
+                aux.tire[i] = ft;
+            }
+            sum_f += f;
+            sum_xf += self.pos_x[i] * f;
+            sum_yf += self.pos_y[i] * f;
+            dx[10 + i] = (ft - f) * self.inv_mass[3 + i];
+        }
+        dx[7] = sum_f * self.inv_mass[0];
+        dx[8] = -sum_xf * self.inv_mass[1];
+        dx[9] = sum_yf * self.inv_mass[2];
+        for k in 0..7 {
+            dx[k] = x[7 + k];
+        }
+        if AUX {
+            for k in 0..7 {
+                aux.accel[k] = dx[7 + k];
+            }
+        }
+        (dx, aux)
+    }
+
+    fn quantity_of(&self, x: &X, aux: &Aux, q: Quantity) -> Option<f64> {
+        let corner = |i: usize| if i < 4 { Some(i) } else { None };
+        Some(match q {
+            Quantity::Heave => x[0],
+            Quantity::HeaveVelocity => x[7],
+            Quantity::HeaveAccel => aux.accel[0],
+            Quantity::Pitch => x[1],
+            Quantity::PitchRate => x[8],
+            Quantity::PitchAccel => aux.accel[1],
+            Quantity::Roll => x[2],
+            Quantity::RollRate => x[9],
+            Quantity::RollAccel => aux.accel[2],
+            Quantity::Stroke(i) => {
+                let i = corner(i)?;
+                x[0] - self.pos_x[i] * x[1] + self.pos_y[i] * x[2] - x[3 + i]
+            }
+            Quantity::StrokeVelocity(i) => {
+                let i = corner(i)?;
+                x[7] - self.pos_x[i] * x[8] + self.pos_y[i] * x[9] - x[10 + i]
+            }
+            Quantity::WheelHeave(i) => x[3 + corner(i)?],
+            Quantity::WheelAccel(i) => aux.accel[3 + corner(i)?],
+            Quantity::TireForce(i) => aux.tire[corner(i)?],
+            Quantity::WheelLoad(i) => {
+                let i = corner(i)?;
+                (self.corners[i].static_load_n + aux.tire[i]).max(0.0)
+            }
+            Quantity::SuspensionForce(i) => aux.susp[corner(i)?],
+            Quantity::ElementForce(i) => aux.element[corner(i)?],
+            Quantity::RoadHeight(i) => aux.road[corner(i)?],
+        })
+    }
+}
+
+impl Plant for FullCar {
+    fn n_corners(&self) -> usize {
+        4
+    }
+
+    fn state(&self) -> &[f64] {
+        &self.x.as_slice()[..FULL_CAR_STATES]
+    }
+
+    fn set_state(&mut self, x: &[f64]) -> Result<(), StepError> {
+        if x.len() != FULL_CAR_STATES {
+            return Err(StepError::Length {
+                what: "state",
+                expected: FULL_CAR_STATES,
+                got: x.len(),
+            });
+        }
+        if x.iter().any(|v| !v.is_finite()) {
+            return Err(StepError::Diverged { t_s: self.time_s() });
+        }
+        self.x.as_mut_slice()[..FULL_CAR_STATES].copy_from_slice(x);
+        self.aux = self
+            .deriv::<NX, true>(&self.x, &[0.0; 4], &[0.0; 4], &[0.0; 4], &[], false)
+            .1;
+        Ok(())
+    }
+
+    fn reset(&mut self) {
+        self.x = X::zeros();
+        self.steps = 0;
+        self.aux = Aux::default();
+    }
+
+    fn time_s(&self) -> f64 {
+        self.steps as f64 * self.integrator.control_period_s()
+    }
+
+    fn integrator(&self) -> Integrator {
+        self.integrator
+    }
+
+    fn step(
+        &mut self,
+        road: &dyn WheelRoad,
+        actuator_force_n: &[f64],
+        elements: &mut [Option<&mut dyn ForceElement>],
+    ) -> Result<(), StepError> {
+        check_inputs(4, actuator_force_n, elements.len())?;
+        let t0 = self.time_s();
+        let h = self.integrator.substep_s();
+        let mut zr = [0.0; 4];
+        let mut vzr = [0.0; 4];
+        let mut cached_t = f64::NAN;
+        if elements.iter().all(|e| e.is_none()) {
+            // Passive fast path: integrate the 14 vehicle states only.
+            let mut x = SVector::<f64, FULL_CAR_STATES>::from_column_slice(
+                &self.x.as_slice()[..FULL_CAR_STATES],
+            );
+            for k in 0..self.integrator.substeps() {
+                let tk = t0 + k as f64 * h;
+                let tk1 = t0 + (k + 1) as f64 * h;
+                x = rk4_step_between(
+                    |t, xs: &SVector<f64, FULL_CAR_STATES>| {
+                        if t != cached_t {
+                            road.sample(t, &mut zr, &mut vzr);
+                            cached_t = t;
+                        }
+                        self.deriv::<FULL_CAR_STATES, false>(
+                            xs,
+                            &zr,
+                            &vzr,
+                            actuator_force_n,
+                            &[],
+                            false,
+                        )
+                        .0
+                    },
+                    tk,
+                    tk1,
+                    &x,
+                );
+            }
+            if x.iter().any(|v| !v.is_finite()) {
+                return Err(StepError::Diverged { t_s: t0 });
+            }
+            self.steps += 1;
+            road.sample(self.time_s(), &mut zr, &mut vzr);
+            self.aux = self
+                .deriv::<FULL_CAR_STATES, true>(&x, &zr, &vzr, actuator_force_n, &[], false)
+                .1;
+            self.x.as_mut_slice()[..FULL_CAR_STATES].copy_from_slice(x.as_slice());
+            return Ok(());
+        }
+        let mut x = self.x;
+        for (i, e) in elements.iter().enumerate() {
+            let off = FULL_CAR_STATES + i * ELEMENT_STATES;
+            let st = e.as_deref().map_or([0.0; ELEMENT_STATES], |e| e.state());
+            x.as_mut_slice()[off..off + ELEMENT_STATES].copy_from_slice(&st);
+        }
+        let els: &[Option<&mut dyn ForceElement>] = elements;
+        for k in 0..self.integrator.substeps() {
+            let tk = t0 + k as f64 * h;
+            let tk1 = t0 + (k + 1) as f64 * h;
+            x = rk4_step_between(
+                |t, xs: &X| {
+                    if t != cached_t {
+                        road.sample(t, &mut zr, &mut vzr);
+                        cached_t = t;
+                    }
+                    self.deriv::<NX, false>(xs, &zr, &vzr, actuator_force_n, els, false)
+                        .0
+                },
+                tk,
+                tk1,
+                &x,
+            );
+        }
+        if x.iter().any(|v| !v.is_finite()) {
+            return Err(StepError::Diverged { t_s: t0 });
+        }
+        self.steps += 1;
+        let t1 = self.time_s();
+        road.sample(t1, &mut zr, &mut vzr);
+        self.aux = self
+            .deriv::<NX, true>(&x, &zr, &vzr, actuator_force_n, els, false)
+            .1;
+        self.x = x;
+        for (i, e) in elements.iter_mut().enumerate() {
+            if let Some(e) = e {
+                let off = FULL_CAR_STATES + i * ELEMENT_STATES;
+                let mut st = [0.0; ELEMENT_STATES];
+                st.copy_from_slice(&x.as_slice()[off..off + ELEMENT_STATES]);
+                e.set_state(&st);
+            }
+        }
+        Ok(())
+    }
+
+    fn quantity(&self, q: Quantity) -> Option<f64> {
+        self.quantity_of(&self.x, &self.aux, q)
+    }
+
+    fn static_wheel_load_n(&self, corner: usize) -> Option<f64> {
+        self.corners.get(corner).map(|c| c.static_load_n)
+    }
+
+    fn linearize(&self, sensors: &SensorModel) -> Result<LinearModel, SensorError> {
+        linearize_with(FULL_CAR_STATES, 4, sensors, |x, w, q| {
+            let mut xs = X::zeros();
+            xs.as_mut_slice()[..FULL_CAR_STATES].copy_from_slice(x);
+            let zr = [w[4], w[5], w[6], w[7]];
+            let vzr = [w[8], w[9], w[10], w[11]];
+            let (dx, aux) = self.deriv::<NX, true>(&xs, &zr, &vzr, &w[..4], &[], true);
+            let y = match q {
+                Some(Quantity::WheelLoad(i)) => self.quantity_of(&xs, &aux, Quantity::TireForce(i)),
+                Some(q) => self.quantity_of(&xs, &aux, q),
+                None => Some(0.0),
+            };
+            (dx.as_slice()[..FULL_CAR_STATES].to_vec(), y)
+        })
+    }
+}
+
+/// Build A, B, C, D column by column from a linear evaluation `f(x, w, q) -> (ẋ, y_q)`.
+pub(crate) fn linearize_with(
+    nx: usize,
+    nc: usize,
+    sensors: &SensorModel,
+    f: impl Fn(&[f64], &[f64], Option<Quantity>) -> (Vec<f64>, Option<f64>),
+) -> Result<LinearModel, SensorError> {
+    let nw = 3 * nc;
+    let ny = sensors.channels.len();
+    let mut a = DMatrix::zeros(nx, nx);
+    let mut b = DMatrix::zeros(nx, nw);
+    let mut c = DMatrix::zeros(ny, nx);
+    let mut d = DMatrix::zeros(ny, nw);
+    let w0 = vec![0.0; nw];
+    let x0 = vec![0.0; nx];
+    for j in 0..nx + nw {
+        let mut x = x0.clone();
+        let mut w = w0.clone();
+        if j < nx {
+            x[j] = 1.0;
+        } else {
+            w[j - nx] = 1.0;
+        }
+        let (dx, _) = f(&x, &w, None);
+        for i in 0..nx {
+            if j < nx {
+                a[(i, j)] = dx[i];
+            } else {
+                b[(i, j - nx)] = dx[i];
+            }
+        }
+        for (r, ch) in sensors.channels.iter().enumerate() {
+            let y = f(&x, &w, Some(ch.quantity))
+                .1
+                .ok_or(SensorError::Unsupported(ch.quantity))?;
+            if j < nx {
+                c[(r, j)] = y * ch.scale;
+            } else {
+                d[(r, j - nx)] = y * ch.scale;
+            }
+        }
+    }
+    Ok(LinearModel {
+        a,
+        b,
+        c,
+        d,
+        n_corners: nc,
+    })
+}

@@ -1,0 +1,81 @@
+//! Road profiles and the wheel inputs they give a vehicle at constant speed.
+//!
+//! A [`RoadProfile`] is a height over distance on two tracks (left and right wheel paths);
+//! [`WheelInputs`] turns it into the road height and vertical velocity under each tire at
+//! time t (rear axle delayed by wheelbase / V), which is the [`WheelRoad`] a plant steps on.
+
+pub mod csv;
+pub mod curb;
+pub mod iso8608;
+pub mod perryman;
+pub mod sine;
+pub mod wheel_inputs;
+
+pub use self::csv::TabulatedRoad;
+pub use curb::CurbRoad;
+pub use iso8608::{Iso8608Params, RoadClass, isotropic_coherence};
+pub use perryman::{PERRYMAN3_SURROGATE_SEED, perryman3_surrogate, perryman3_surrogate_params};
+pub use sine::SineRoad;
+pub use wheel_inputs::WheelInputs;
+
+/// Left or right wheel track (ISO 8855: y left).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Track {
+    /// The left wheel path.
+    Left,
+    /// The right wheel path.
+    Right,
+}
+
+/// A road height profile over distance, m, on two tracks.
+pub trait RoadProfile {
+    /// Height at distance `x_m` on `track`, m.
+    fn height_m(&self, track: Track, x_m: f64) -> f64;
+    /// Slope dz/dx at `x_m` (dimensionless); 0 where the profile has a true step.
+    fn slope(&self, track: Track, x_m: f64) -> f64;
+    /// Height (m) and slope together; override when one lookup serves both.
+    #[inline]
+    fn height_and_slope(&self, track: Track, x_m: f64) -> (f64, f64) {
+        (self.height_m(track, x_m), self.slope(track, x_m))
+    }
+}
+
+impl<R: RoadProfile + ?Sized> RoadProfile for &R {
+    fn height_m(&self, track: Track, x_m: f64) -> f64 {
+        (**self).height_m(track, x_m)
+    }
+    fn slope(&self, track: Track, x_m: f64) -> f64 {
+        (**self).slope(track, x_m)
+    }
+    fn height_and_slope(&self, track: Track, x_m: f64) -> (f64, f64) {
+        (**self).height_and_slope(track, x_m)
+    }
+}
+
+/// What a plant steps on: road height and vertical velocity under each tire at time t.
+pub trait WheelRoad {
+    /// Fill `height_m[i]` (m) and `velocity_mps[i]` (m/s) for tires i = 0 … len−1 in the
+    /// order FL, FR, RL, RR at time `t_s`; the two slices have the same length (1 for a
+    /// quarter car, which is the front-left tire). Must not allocate.
+    fn sample(&self, t_s: f64, height_m: &mut [f64], velocity_mps: &mut [f64]);
+}
+
+/// A flat road: zero height everywhere.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct FlatRoad;
+
+impl WheelRoad for FlatRoad {
+    fn sample(&self, _t_s: f64, height_m: &mut [f64], velocity_mps: &mut [f64]) {
+        height_m.fill(0.0);
+        velocity_mps.fill(0.0);
+    }
+}
+
+impl RoadProfile for FlatRoad {
+    fn height_m(&self, _track: Track, _x_m: f64) -> f64 {
+        0.0
+    }
+    fn slope(&self, _track: Track, _x_m: f64) -> f64 {
+        0.0
+    }
+}

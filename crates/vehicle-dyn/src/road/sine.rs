@@ -1,0 +1,52 @@
+//! The report's sine road (vehicle.md §1.2).
+
+use super::{RoadProfile, Track};
+use std::f64::consts::PI;
+
+/// `z = 0` for `x < lead_in_m`, then `z = amplitude_m · sin(2π (x − lead_in_m) / wavelength_m)`,
+/// the same on both tracks.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SineRoad {
+    /// Amplitude, m.
+    pub amplitude_m: f64,
+    /// Wavelength, m.
+    pub wavelength_m: f64,
+    /// Flat lead-in, m.
+    pub lead_in_m: f64,
+}
+
+impl SineRoad {
+    /// The report's road: 0.10 m amplitude, 10 m wavelength, 30 m lead-in.
+    ///
+    /// ```
+    /// use vehicle_dyn::road::{RoadProfile, SineRoad, Track};
+    /// let r = SineRoad::report();
+    /// assert_eq!(r.height_m(Track::Left, 10.0), 0.0);
+    /// assert!((r.height_m(Track::Right, 32.5) - 0.1).abs() < 1e-12);
+    /// ```
+    pub fn report() -> Self {
+        Self {
+            amplitude_m: 0.10,
+            wavelength_m: 10.0,
+            lead_in_m: 30.0,
+        }
+    }
+}
+
+impl RoadProfile for SineRoad {
+    fn height_m(&self, _track: Track, x_m: f64) -> f64 {
+        if x_m < self.lead_in_m {
+            0.0
+        } else {
+            self.amplitude_m * (2.0 * PI * (x_m - self.lead_in_m) / self.wavelength_m).sin()
+        }
+    }
+    fn slope(&self, _track: Track, x_m: f64) -> f64 {
+        if x_m < self.lead_in_m {
+            0.0
+        } else {
+            let k = 2.0 * PI / self.wavelength_m;
+            self.amplitude_m * k * (k * (x_m - self.lead_in_m)).cos()
+        }
+    }
+}

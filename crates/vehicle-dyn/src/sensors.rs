@@ -1,0 +1,107 @@
+//! Sensor models (decision 6): which quantities are measured and in what units.
+
+use crate::GRAVITY_MPS2;
+use crate::error::SensorError;
+use crate::plant::{Plant, Quantity};
+
+/// One sensor channel: a quantity and the factor from SI to the reported unit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SensorChannel {
+    /// Channel name with its unit, e.g. `"body_accel_g"`.
+    pub name: String,
+    /// The measured quantity (SI).
+    pub quantity: Quantity,
+    /// Reported value = SI value × `scale`.
+    pub scale: f64,
+}
+
+impl SensorChannel {
+    /// A channel reporting `quantity` × `scale` under `name`.
+    pub fn new(name: &str, quantity: Quantity, scale: f64) -> Self {
+        Self {
+            name: name.to_owned(),
+            quantity,
+            scale,
+        }
+    }
+}
+
+/// A list of sensor channels.
+///
+/// ```
+/// use vehicle_dyn::{FullCar, Plant, SensorModel};
+/// let car = FullCar::new(&Default::default(), Default::default()).unwrap();
+/// let sensors = SensorModel::default();
+/// let mut y = [1.0; 3];
+/// sensors.measure(&car, &mut y).unwrap();
+/// assert_eq!(y, [0.0; 3]); // at rest at static equilibrium
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct SensorModel {
+    /// The channels, in output order.
+    pub channels: Vec<SensorChannel>,
+}
+
+impl Default for SensorModel {
+    /// Decision 6 (report Table 2, TruckSim units): body vertical acceleration at the CG in
+    /// g, pitch angle in degrees and roll angle in degrees.
+    fn default() -> Self {
+        let deg = 180.0 / std::f64::consts::PI;
+        Self {
+            channels: vec![
+                SensorChannel::new("body_accel_g", Quantity::HeaveAccel, 1.0 / GRAVITY_MPS2),
+                SensorChannel::new("pitch_deg", Quantity::Pitch, deg),
+                SensorChannel::new("roll_deg", Quantity::Roll, deg),
+            ],
+        }
+    }
+}
+
+impl SensorModel {
+    /// Quarter-car default: sprung-mass acceleration in m/s² and suspension stroke in m.
+    pub fn quarter_car() -> Self {
+        Self {
+            channels: vec![
+                SensorChannel::new("body_accel_mps2", Quantity::HeaveAccel, 1.0),
+                SensorChannel::new("susp_travel_m", Quantity::Stroke(0), 1.0),
+            ],
+        }
+    }
+    /// Every channel in SI (scale 1), same quantities.
+    pub fn si(&self) -> Self {
+        Self {
+            channels: self
+                .channels
+                .iter()
+                .map(|c| SensorChannel {
+                    scale: 1.0,
+                    ..c.clone()
+                })
+                .collect(),
+        }
+    }
+    /// Number of channels.
+    pub fn len(&self) -> usize {
+        self.channels.len()
+    }
+    /// Whether there are no channels.
+    pub fn is_empty(&self) -> bool {
+        self.channels.is_empty()
+    }
+    /// Measure every channel into `out` (length = number of channels); allocates nothing.
+    pub fn measure(&self, plant: &dyn Plant, out: &mut [f64]) -> Result<(), SensorError> {
+        if out.len() != self.channels.len() {
+            return Err(SensorError::Length {
+                expected: self.channels.len(),
+                got: out.len(),
+            });
+        }
+        for (o, c) in out.iter_mut().zip(&self.channels) {
+            *o = plant
+                .quantity(c.quantity)
+                .ok_or(SensorError::Unsupported(c.quantity))?
+                * c.scale;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,118 @@
+//! CSV road loader: good variants, a corpus of bad files (each error names file and line),
+//! and the shipped road files against their generators.
+
+use std::path::Path;
+use vehicle_dyn::road::{
+    CurbRoad, PERRYMAN3_SURROGATE_SEED, RoadProfile, SineRoad, TabulatedRoad, Track, WheelInputs,
+    WheelRoad, perryman3_surrogate,
+};
+
+#[test]
+fn accepts_bom_crlf_quotes_blank_lines_and_one_track() {
+    let r = TabulatedRoad::from_csv_str(
+        "\u{feff}distance_m,left_m,right_m\r\n0,0,1\r\n\r\n\"2\",\"0.5\",3\r\n",
+        "a.csv",
+    )
+    .unwrap();
+    assert_eq!(r.height_m(Track::Left, 1.0), 0.25);
+    assert_eq!(r.height_m(Track::Right, 1.0), 2.0);
+    assert_eq!(r.slope(Track::Right, 1.0), 1.0);
+    // Outside the table the end heights are held.
+    assert_eq!(r.height_m(Track::Left, -5.0), 0.0);
+    assert_eq!(r.height_m(Track::Left, 9.0), 0.5);
+    assert_eq!(r.height_m(Track::Left, f64::NAN), 0.0);
+    let one = TabulatedRoad::from_csv_str("distance_m,left_m\n0,1\n1,2\n", "b.csv").unwrap();
+    assert_eq!(one.height_m(Track::Right, 0.5), 1.5);
+}
+
+#[test]
+fn bad_files_name_the_file_and_line() {
+    let cases: &[(&str, &str)] = &[
+        ("", "bad.csv:0:"),
+        ("distance_m,left_m\n", "bad.csv:0:"),
+        ("distance_m,left_m\n0,0\n", "bad.csv:0:"),
+        ("distance_m,left_m\n0,0\n1,abc\n", "bad.csv:3:"),
+        ("distance_m,left_m\n0,0\n1,NaN\n", "bad.csv:3:"),
+        ("distance_m,left_m\n0,0\n1,inf\n", "bad.csv:3:"),
+        ("distance_m,left_m\n0,0\n1,1e400\n", "bad.csv:3:"),
+        ("distance_m,left_m\n0,0\n2,0\n1,0\n", "bad.csv:4:"),
+        ("distance_m,left_m\n0,0\n0,0\n", "bad.csv:3:"),
+        ("distance_m,left_m\n0,0\n1,0,3\n", "bad.csv:3:"),
+        ("distance_m,left_m,right_m\n0,0,0\n1,0\n", "bad.csv:3:"),
+        ("x,z\n0,0\n1,0\n", "bad.csv:1:"),
+        ("distance_m\n0\n1\n", "bad.csv:1:"),
+        ("distance_m,left_m\n0,0\n\n\n5,\n", "bad.csv:5:"),
+    ];
+    for (text, prefix) in cases {
+        let e = TabulatedRoad::from_csv_str(text, "bad.csv").expect_err(text);
+        let msg = e.to_string();
+        assert!(msg.starts_with(prefix), "{text:?}: {msg}");
+    }
+    let e = TabulatedRoad::from_csv_path(Path::new("/nonexistent/road.csv")).unwrap_err();
+    assert!(e.to_string().starts_with("/nonexistent/road.csv"), "{e}");
+}
+
+fn shipped(name: &str) -> TabulatedRoad {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../roads")
+        .join(name);
+    TabulatedRoad::from_csv_path(&p).unwrap()
+}
+
+#[test]
+fn shipped_roads_match_their_generators() {
+    let sine = shipped("sine.csv");
+    let curb = shipped("curb.csv");
+    let perry = shipped("perryman3_surrogate.csv");
+    let gen_p = perryman3_surrogate(PERRYMAN3_SURROGATE_SEED);
+    let mut worst: f64 = 0.0;
+    for i in 0..5000 {
+        let x = i as f64 * 0.0491;
+        for t in [Track::Left, Track::Right] {
+            worst =
+                worst.max((sine.height_m(t, x) - SineRoad::report().height_m(t, x)).abs() / 100.0);
+            worst = worst.max((perry.height_m(t, x) - gen_p.height_m(t, x)).abs());
+            if (x - 30.0).abs() > 1e-3 && (x - 40.0).abs() > 1e-3 {
+                worst = worst.max((curb.height_m(t, x) - CurbRoad::report().height_m(t, x)).abs());
+            }
+        }
+    }
+    // Sine: linear interpolation at 0.05 m of a 10 m wave errs by ≤ A (πΔx/λ)²/2 = 1.2e-5 m.
+    assert!(worst <= 1.3e-5 / 100.0 + 1e-7, "{worst:e}");
+    let z = perry.heights_m(Track::Left);
+    let rms = (z.iter().map(|v| v * v).sum::<f64>() / z.len() as f64).sqrt();
+    println!(
+        "perryman3_surrogate.csv: {} points, left RMS {:.1} mm",
+        z.len(),
+        rms * 1e3
+    );
+    assert!((0.025..=0.038).contains(&rms));
+}
+
+#[test]
+fn rear_axle_sees_the_front_road_delayed_by_wheelbase_over_speed() {
+    let road = perryman3_surrogate(1);
+    let (v, l) = (40.0 / 3.6, 3.3);
+    let w = WheelInputs::new(&road, v, l).starting_at(10.0);
+    let tau = l / v; // 0.297 s, not a multiple of any sample time
+    let (mut z1, mut v1, mut z2, mut v2) = ([0.0; 4], [0.0; 4], [0.0; 4], [0.0; 4]);
+    // Heights agree; slopes may differ where rounding puts the two positions on either side
+    // of a table point, so the velocity is checked against the profile slope instead.
+    for k in 0..100 {
+        let t = 0.5 + 0.0137 * k as f64;
+        w.sample(t, &mut z1, &mut v1);
+        w.sample(t + tau, &mut z2, &mut v2);
+        for side in 0..2 {
+            assert!((z2[2 + side] - z1[side]).abs() <= 1e-12);
+        }
+        assert!((v1[0] - v * road.slope(Track::Left, 10.0 + v * t)).abs() <= 1e-12);
+        assert!((v2[3] - v * road.slope(Track::Right, 10.0 + v * (t + tau) - l)).abs() <= 1e-12);
+    }
+    // Preview: d(t … t+hd−1) for the four tires.
+    let mut d = [[0.0; 4]; 8];
+    w.preview(1.0, 0.01, &mut d);
+    for (k, row) in d.iter().enumerate() {
+        w.sample(1.0 + 0.01 * k as f64, &mut z1, &mut v1);
+        assert_eq!(*row, z1);
+    }
+}
