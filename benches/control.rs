@@ -5,40 +5,16 @@
 //! force-like command scaling (β ~ 1e-4 per N), so R = 1e-7 is in its intended range.
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use gpc_core::ArxModel;
 use gpc_core::control::{
     BilinearGpc, BilinearSettings, BilinearStatus, ConstrainedGpc, ConstrainedStatus,
     ConstraintSettings, GpcController, GpcGains, GpcSettings, Variant, WarmUp,
 };
-use gpc_core::{ArxCoefficients, ArxModel};
 use ridectl_workspace::{gaussian, rng};
 use std::hint::black_box;
 
 fn report_model(bilinear: bool) -> ArxModel {
-    let mut r = rng(1);
-    let (p, m, rc, rd) = (8, 3, 4, if bilinear { 0 } else { 4 });
-    ArxModel::from_coefficients(ArxCoefficients {
-        alpha: (0..p)
-            .map(|i| gaussian(&mut r, m, m) * faer::Scale(0.4 / (1 + i) as f64))
-            .collect(),
-        beta: (0..=p)
-            .map(|_| gaussian(&mut r, m, rc) * faer::Scale(1e-4))
-            .collect(),
-        gamma: if rd > 0 {
-            (0..=p).map(|_| gaussian(&mut r, m, rd)).collect()
-        } else {
-            vec![]
-        },
-        eta: if bilinear {
-            (0..p)
-                .map(|_| gaussian(&mut r, m, rc * m) * faer::Scale(2e-5))
-                .collect()
-        } else {
-            vec![]
-        },
-        coupling: if bilinear { vec![0, 1, 2] } else { vec![] },
-        offset: vec![0.0; m],
-    })
-    .unwrap()
+    ridectl_workspace::report_size_model(bilinear)
 }
 
 /// A seeded sequence of measured outputs and disturbances to drive the controllers.

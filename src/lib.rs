@@ -278,3 +278,36 @@ impl StateSpace {
         }
     }
 }
+
+/// A seeded random stable ARX model of the report's dimensions (`m = 3`, `r_c = 4`,
+/// `p = 8`; `r_d = 4` unless bilinear) with force-like command scaling (β ~ 1e-4 per N, so
+/// R = 1e-7 is in its intended range); bilinear models couple all three outputs
+/// (η ~ 2e-5 per N) and have no disturbances.
+#[must_use]
+pub fn report_size_model(bilinear: bool) -> gpc_core::ArxModel {
+    let mut r = rng(1);
+    let (p, m, rc, rd) = (8, 3, 4, if bilinear { 0 } else { 4 });
+    gpc_core::ArxModel::from_coefficients(gpc_core::ArxCoefficients {
+        alpha: (0..p)
+            .map(|i| gaussian(&mut r, m, m) * faer::Scale(0.4 / (1 + i) as f64))
+            .collect(),
+        beta: (0..=p)
+            .map(|_| gaussian(&mut r, m, rc) * faer::Scale(1e-4))
+            .collect(),
+        gamma: if rd > 0 {
+            (0..=p).map(|_| gaussian(&mut r, m, rd)).collect()
+        } else {
+            vec![]
+        },
+        eta: if bilinear {
+            (0..p)
+                .map(|_| gaussian(&mut r, m, rc * m) * faer::Scale(2e-5))
+                .collect()
+        } else {
+            vec![]
+        },
+        coupling: if bilinear { vec![0, 1, 2] } else { vec![] },
+        offset: vec![0.0; m],
+    })
+    .expect("fixture coefficients are well formed")
+}

@@ -1,11 +1,10 @@
 //! `step` of the runtime controllers allocates nothing: a counting global allocator
 //! watches a run of steps after the first one.
 
+use gpc_core::ArxModel;
 use gpc_core::control::{
     BilinearGpc, BilinearSettings, GpcController, GpcGains, GpcSettings, Variant, WarmUp,
 };
-use gpc_core::{ArxCoefficients, ArxModel};
-use ridectl_workspace::{gaussian, rng};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -31,31 +30,7 @@ static GLOBAL: Counting = Counting;
 
 /// The report's sizes: m = 3, r_c = 4, r_d = 4, p = 8.
 fn report_model(bilinear: bool) -> ArxModel {
-    let mut r = rng(1);
-    let (p, m, rc, rd) = (8, 3, 4, if bilinear { 0 } else { 4 });
-    ArxModel::from_coefficients(ArxCoefficients {
-        alpha: (0..p)
-            .map(|_| gaussian(&mut r, m, m) * faer::Scale(0.1))
-            .collect(),
-        beta: (0..=p)
-            .map(|_| gaussian(&mut r, m, rc) * faer::Scale(1e-4))
-            .collect(),
-        gamma: if rd > 0 {
-            (0..=p).map(|_| gaussian(&mut r, m, rd)).collect()
-        } else {
-            vec![]
-        },
-        eta: if bilinear {
-            (0..p)
-                .map(|_| gaussian(&mut r, m, rc * m) * faer::Scale(1e-5))
-                .collect()
-        } else {
-            vec![]
-        },
-        coupling: if bilinear { vec![0, 1, 2] } else { vec![] },
-        offset: vec![0.0; m],
-    })
-    .unwrap()
+    ridectl_workspace::report_size_model(bilinear)
 }
 
 #[test]

@@ -2,15 +2,14 @@
 //! future commands, solved each step by Gauss–Newton (default) or with frozen coupling.
 
 use super::controller::{History, check_signal};
-use super::design::kron_eye;
+use super::design::gain_matrix;
 use super::prediction::{BeyondControlHorizon, PredictionMatrices};
-use super::settings::{GpcSettings, WarmUp, weight_factor};
+use super::settings::{GpcSettings, WarmUp};
 use crate::error::ControlError;
 use crate::model::ArxModel;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::{cholesky_in_place, cholesky_in_place_scratch};
 use faer::linalg::matmul::matmul;
-use faer::linalg::solvers::SolveLstsq;
 use faer::linalg::triangular_solve::{
     solve_lower_triangular_in_place, solve_unit_lower_triangular_in_place,
     solve_upper_triangular_in_place,
@@ -156,16 +155,9 @@ impl BilinearGpc {
         let (hp, hc) = (horizons.prediction, horizons.control);
         let q1 = settings.gpc.q1.to_matrix("q1", m)?;
         let r1 = settings.gpc.r1.to_matrix("r1", rc)?;
-        let fq = kron_eye(hp, &weight_factor(&q1, "q1", false)?);
-        let fr = kron_eye(hc, &weight_factor(&r1, "r1", true)?);
         let n = hc * rc;
         let rows = hp * m;
-        let mut stacked = Mat::<f64>::zeros(rows + n, n);
-        stacked.as_mut().subrows_mut(0, rows).copy_from(&fq * &pm.t);
-        stacked.as_mut().subrows_mut(rows, n).copy_from(&fr);
-        let mut rhs = Mat::<f64>::zeros(rows + n, rows);
-        rhs.as_mut().subrows_mut(0, rows).copy_from(&fq);
-        let k = -stacked.qr().solve_lstsq(&rhs);
+        let k = gain_matrix(&pm.t, &q1, &r1, hp, hc)?;
         let coupling = model.coupling().to_vec();
         let nw = rc * coupling.len();
         Ok(Self {

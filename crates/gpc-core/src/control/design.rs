@@ -57,6 +57,26 @@ pub(crate) fn kron_eye(k: usize, w: &Mat<f64>) -> Mat<f64> {
     out
 }
 
+/// `K = −(TᵀQT + R)⁻¹TᵀQ` with `Q = I_{h_p} ⊗ Q₁`, `R = I_{h_c} ⊗ R₁`, from the QR
+/// factorisation of the stacked least-squares matrix `[Q^½T; R^½]`.
+pub(crate) fn gain_matrix(
+    t: &Mat<f64>,
+    q1: &Mat<f64>,
+    r1: &Mat<f64>,
+    hp: usize,
+    hc: usize,
+) -> Result<Mat<f64>, ControlError> {
+    let fq = kron_eye(hp, &weight_factor(q1, "q1", false)?);
+    let fr = kron_eye(hc, &weight_factor(r1, "r1", true)?);
+    let (rows, n) = (t.nrows(), t.ncols());
+    let mut stacked = Mat::<f64>::zeros(rows + n, n);
+    stacked.as_mut().subrows_mut(0, rows).copy_from(&fq * t);
+    stacked.as_mut().subrows_mut(rows, n).copy_from(&fr);
+    let mut rhs = Mat::<f64>::zeros(rows + n, rows);
+    rhs.as_mut().subrows_mut(0, rows).copy_from(&fq);
+    Ok(-stacked.qr().solve_lstsq(&rhs))
+}
+
 impl GpcGains {
     /// Designs the controller.
     ///
@@ -102,17 +122,7 @@ impl GpcGains {
         let (hp, hc) = (horizons.prediction, horizons.control);
         let q1 = settings.q1.to_matrix("q1", m)?;
         let r1 = settings.r1.to_matrix("r1", rc)?;
-        let fq = kron_eye(hp, &weight_factor(&q1, "q1", false)?);
-        let fr = kron_eye(hc, &weight_factor(&r1, "r1", true)?);
-        let n = hc * rc;
-        let rows = hp * m;
-        let mut stacked = Mat::<f64>::zeros(rows + n, n);
-        stacked.as_mut().subrows_mut(0, rows).copy_from(&fq * &pm.t);
-        stacked.as_mut().subrows_mut(rows, n).copy_from(&fr);
-        let mut rhs = Mat::<f64>::zeros(rows + n, rows);
-        rhs.as_mut().subrows_mut(0, rows).copy_from(&fq);
-        let x = stacked.qr().solve_lstsq(&rhs);
-        let k = -x;
+        let k = gain_matrix(&pm.t, &q1, &r1, hp, hc)?;
         let q = kron_eye(hp, &q1);
         let r = kron_eye(hc, &r1);
         let h = pm.t.transpose() * &q * &pm.t + &r;
