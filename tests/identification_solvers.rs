@@ -86,26 +86,32 @@ fn true_cond(vt: &Mat<f64>) -> f64 {
     sv.iter().copied().fold(0.0, f64::max) / sv.iter().copied().fold(f64::INFINITY, f64::min)
 }
 
+/// Fits the near-dependent case and returns (true cond(V), fit report, coefficient error,
+/// the QR-grade bound 10·cond·ε·‖θ‖), against θ = [β0, β1, α1, β2, α2] in gpc.md §2.1 order.
+fn fit_near_dependent(eps: f64, seed: u64) -> (f64, gpc_core::FitReport, f64, f64) {
+    let theta = Mat::from_fn(1, 5, |_, j| [0.0, 1.0, 1.5, 0.5, -0.7][j]);
+    let (u, y) = near_dependent_case(eps, seed);
+    let (vt, _) = regressor_matrix(&u, &y, None, 2, true, false);
+    let cond = true_cond(&vt);
+    let model = identify(
+        &ArxSpec::new(2, 1, 1),
+        &[Experiment::new(u.as_ref(), y.as_ref())],
+    )
+    .unwrap();
+    let rep = model.fit_report().unwrap().clone();
+    let err = (parameter_matrix(&model, true, false) - &theta).norm_l2();
+    let bound = 10.0 * cond * f64::EPSILON * theta.norm_l2();
+    println!(
+        "eps {eps:.0e}: cond(V) {cond:.2e}, estimate {:.2e}, solver {:?}, error {err:.2e}, bound {bound:.2e}",
+        rep.condition_estimate, rep.solver
+    );
+    (cond, rep, err, bound)
+}
+
 #[test]
 fn ill_conditioned_data_routes_to_qr_and_meets_the_qr_grade_bound() {
-    // θ = [β0, β1, α1, β2, α2] in gpc.md §2.1 order.
-    let theta = Mat::from_fn(1, 5, |_, j| [0.0, 1.0, 1.5, 0.5, -0.7][j]);
     for (eps, seed) in [(1e-6, 1u64), (1e-7, 2), (1e-8, 3), (1e-9, 4)] {
-        let (u, y) = near_dependent_case(eps, seed);
-        let (vt, _) = regressor_matrix(&u, &y, None, 2, true, false);
-        let cond = true_cond(&vt);
-        let model = identify(
-            &ArxSpec::new(2, 1, 1),
-            &[Experiment::new(u.as_ref(), y.as_ref())],
-        )
-        .unwrap();
-        let rep = model.fit_report().unwrap();
-        let err = (parameter_matrix(&model, true, false) - &theta).norm_l2();
-        let bound = 10.0 * cond * f64::EPSILON * theta.norm_l2();
-        println!(
-            "eps {eps:.0e}: cond(V) {cond:.2e}, estimate {:.2e}, solver {:?}, error {err:.2e}, bound {bound:.2e}",
-            rep.condition_estimate, rep.solver
-        );
+        let (cond, rep, err, bound) = fit_near_dependent(eps, seed);
         assert!(
             (1e6..=1e10).contains(&cond),
             "test data cond {cond:.2e} outside 1e6–1e10"
@@ -121,23 +127,8 @@ fn ill_conditioned_data_routes_to_qr_and_meets_the_qr_grade_bound() {
 
 #[test]
 fn gram_fast_path_meets_the_qr_grade_bound_at_moderate_condition() {
-    let theta = Mat::from_fn(1, 5, |_, j| [0.0, 1.0, 1.5, 0.5, -0.7][j]);
     for (eps, seed) in [(3e-2, 5u64), (1e-2, 6), (3e-3, 7), (1e-3, 8), (1e-4, 9)] {
-        let (u, y) = near_dependent_case(eps, seed);
-        let (vt, _) = regressor_matrix(&u, &y, None, 2, true, false);
-        let cond = true_cond(&vt);
-        let model = identify(
-            &ArxSpec::new(2, 1, 1),
-            &[Experiment::new(u.as_ref(), y.as_ref())],
-        )
-        .unwrap();
-        let rep = model.fit_report().unwrap();
-        let err = (parameter_matrix(&model, true, false) - &theta).norm_l2();
-        let bound = 10.0 * cond * f64::EPSILON * theta.norm_l2();
-        println!(
-            "eps {eps:.0e}: cond(V) {cond:.2e}, est {:.2e}, {:?}, error {err:.2e}, bound {bound:.2e}",
-            rep.condition_estimate, rep.solver
-        );
+        let (_, rep, err, bound) = fit_near_dependent(eps, seed);
         assert_eq!(rep.solver, SolverUsed::GramCholesky, "eps {eps}");
         assert!(
             err <= bound,
