@@ -5,10 +5,17 @@ use std::path::PathBuf;
 
 /// ridectl: predictive suspension control toolkit.
 ///
-/// Identifies ARX (observer Markov parameter) models of a suspension from measured data;
-/// GPC design, quarter-car / 7-DOF simulation and scoring are planned.
+/// Runs the ARL report's GPC suspension experiments end to end: identification, GPC
+/// design, quarter-car / 7-DOF closed-loop simulation over roads, metrics, speed sweeps,
+/// MCAP logs and plots.
 #[derive(Debug, Parser)]
-#[command(name = "ridectl", version, about, propagate_version = true)]
+#[command(
+    name = "ridectl",
+    version,
+    about,
+    propagate_version = true,
+    after_help = "Examples:\n  ridectl sweep                          # the report's Sine sweep (embedded default) into ridectl-out/\n  ridectl sweep --config exp.toml --out results --speeds 20,50,80\n  ridectl run --speed 50 --road perryman3\n  ridectl roads show roads/perryman3_surrogate.csv\n  ridectl identify --data id.csv --outputs y1,y2 --inputs u1 --out model.json\n\nExit codes: 0 success, 2 bad usage or input, 1 failure while running."
+)]
 pub struct Cli {
     /// The command to run.
     #[command(subcommand)]
@@ -24,6 +31,170 @@ pub enum Command {
     /// linear quarter car driven by a random actuator force over a random road), with
     /// outputs body_accel_mps2,susp_travel_m, inputs force_N and disturbances road_m.
     Identify(IdentifyArgs),
+    /// Run a speed sweep: roads × speeds × controllers with the open loop beside each.
+    ///
+    /// Without --config it runs the embedded default experiment (the report's set-up:
+    /// modified HMMWV, 7-DOF, Sine road, open loop and the three GPC variants, 5 … 80 km/h).
+    /// Writes summary.csv, summary.json, log.mcap (Foxglove), plots/*.svg, identification/
+    /// and points/ into --out. Example: ridectl sweep --speeds 20,50,80 --out results
+    Sweep(SweepArgs),
+    /// Run one road at one speed with every controller, logging full time histories.
+    ///
+    /// Example: ridectl run --speed 50 --road perryman3 --out run50
+    Run(RunArgs),
+    /// Merge the output directories of a sharded sweep (--shard K/N) into one.
+    ///
+    /// Example: ridectl merge shard1 shard2 --out merged
+    Merge(MergeArgs),
+    /// List, inspect or generate road profiles.
+    Roads(RoadsArgs),
+    /// MR damper tools.
+    Damper(DamperArgs),
+    /// List the vehicle, damper and road presets and the controllers.
+    Presets,
+}
+
+/// Options of `ridectl sweep`.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// Experiment file (TOML) [default: the embedded report set-up].
+    #[arg(long, short, value_name = "FILE.toml")]
+    pub config: Option<std::path::PathBuf>,
+    /// Output directory (created; files are replaced atomically).
+    #[arg(long, short, value_name = "DIR", default_value = "ridectl-out")]
+    pub out: std::path::PathBuf,
+    /// Speeds in km/h, comma-separated (overrides sweep.speeds_kmh).
+    #[arg(long, value_delimiter = ',', value_name = "KMH")]
+    pub speeds: Option<Vec<f64>>,
+    /// Roads, comma-separated (overrides sweep.roads).
+    #[arg(long, value_delimiter = ',', value_name = "NAMES")]
+    pub roads: Option<Vec<String>>,
+    /// Controllers, comma-separated (overrides sweep.controllers; passive always runs).
+    #[arg(long, value_delimiter = ',', value_name = "NAMES")]
+    pub controllers: Option<Vec<String>>,
+    /// Speeds (km/h) whose time histories go into log.mcap and the time-history plots.
+    #[arg(long, value_delimiter = ',', value_name = "KMH")]
+    pub log_speeds: Option<Vec<f64>>,
+    /// Worker threads (0 = one per core). Results do not depend on it.
+    #[arg(long, short = 'j', default_value_t = 0)]
+    pub threads: usize,
+    /// Run only shard K of N of the grid (for cluster array jobs); merge with `ridectl merge`.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+    /// Skip the grid points already finished in --out (points/*.json).
+    #[arg(long)]
+    pub resume: bool,
+    /// No progress bar.
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// Print the experiment (with overrides applied) as TOML and exit.
+    #[arg(long)]
+    pub print_config: bool,
+}
+
+/// Options of `ridectl run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Experiment file (TOML) [default: the embedded report set-up].
+    #[arg(long, short, value_name = "FILE.toml")]
+    pub config: Option<std::path::PathBuf>,
+    /// Vehicle speed, km/h.
+    #[arg(long, default_value_t = 50.0)]
+    pub speed: f64,
+    /// Road [default: the experiment's first road].
+    #[arg(long)]
+    pub road: Option<String>,
+    /// Controllers, comma-separated [default: the experiment's].
+    #[arg(long, value_delimiter = ',', value_name = "NAMES")]
+    pub controllers: Option<Vec<String>>,
+    /// Output directory.
+    #[arg(long, short, value_name = "DIR", default_value = "ridectl-run")]
+    pub out: std::path::PathBuf,
+}
+
+/// Options of `ridectl merge`.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// Output directories of the shards.
+    #[arg(required = true)]
+    pub dirs: Vec<std::path::PathBuf>,
+    /// Output directory of the merged sweep.
+    #[arg(long, short, value_name = "DIR", default_value = "ridectl-out")]
+    pub out: std::path::PathBuf,
+}
+
+/// Options of `ridectl roads`.
+#[derive(Debug, Args)]
+pub struct RoadsArgs {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: RoadsCommand,
+}
+
+/// `ridectl roads` subcommands.
+#[derive(Debug, Subcommand)]
+pub enum RoadsCommand {
+    /// List the built-in roads.
+    List,
+    /// Load a road file or built-in road; print its length, RMS height per track and
+    /// estimated ISO 8608 class. Example: ridectl roads show perryman3
+    Show {
+        /// A built-in road name or a CSV file.
+        road: String,
+    },
+    /// Write a road CSV: an ISO 8608 class road or a built-in road sampled every 0.05 m.
+    /// Example: ridectl roads generate --iso8608 D --length-m 500 --seed 4 --out d.csv
+    Generate {
+        /// ISO 8608 class A … H.
+        #[arg(long, value_name = "CLASS")]
+        iso8608: Option<String>,
+        /// A built-in road to sample (sine, curb, perryman3, flat).
+        #[arg(long, value_name = "NAME")]
+        preset: Option<String>,
+        /// Length, m.
+        #[arg(long, default_value_t = 250.0)]
+        length_m: f64,
+        /// Seed of the random phases.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Output CSV file.
+        #[arg(long, short, value_name = "FILE.csv", default_value = "road.csv")]
+        out: std::path::PathBuf,
+    },
+}
+
+/// Options of `ridectl damper characterize`.
+#[derive(Debug, Args)]
+pub struct DamperArgs {
+    /// What to do (only `characterize`).
+    #[command(subcommand)]
+    pub command: DamperCommand,
+    /// Coil currents, A.
+    #[arg(long, value_delimiter = ',', default_values_t = [-1.0, 0.0, 0.5, 1.0, 1.5], global = true)]
+    pub currents: Vec<f64>,
+    /// Stroke amplitude, m.
+    #[arg(long, default_value_t = 0.02, global = true)]
+    pub amplitude_m: f64,
+    /// Frequency, Hz.
+    #[arg(long, default_value_t = 2.0, global = true)]
+    pub frequency_hz: f64,
+    /// Output directory.
+    #[arg(
+        long,
+        short,
+        value_name = "DIR",
+        default_value = "ridectl-damper",
+        global = true
+    )]
+    pub out: std::path::PathBuf,
+}
+
+/// `ridectl damper` subcommands.
+#[derive(Debug, Subcommand)]
+pub enum DamperCommand {
+    /// Sinusoidal stroke tests of the HMMWV bidirectional MR damper at several currents:
+    /// force–velocity loops, energy per cycle (CSV and SVG).
+    Characterize,
 }
 
 /// Options of `ridectl identify`.

@@ -210,6 +210,9 @@ pub enum CliError {
     /// Printing the report failed.
     #[error("cannot print the report: {0}")]
     Print(#[source] io::Error),
+    /// A simulation command failed; its message names the file, field, line or run.
+    #[error(transparent)]
+    Sim(#[from] sim::SimError),
     /// A failure that is not the user's: a bug or a numerical breakdown.
     #[error("internal error: {0}")]
     Internal(String),
@@ -222,6 +225,7 @@ impl CliError {
     pub fn exit_code(&self) -> u8 {
         match self {
             Self::WriteOutput { .. } | Self::Print(_) | Self::Internal(_) => EXIT_INTERNAL,
+            Self::Sim(e) if !e.is_input_error() => EXIT_INTERNAL,
             _ => EXIT_USER,
         }
     }

@@ -195,6 +195,10 @@ impl FullCar {
                 let i = corner(i)?;
                 x[7] - self.pos_x[i] * x[8] + self.pos_y[i] * x[9] - x[10 + i]
             }
+            Quantity::BodyVelocityAtCorner(i) => {
+                let i = corner(i)?;
+                x[7] - self.pos_x[i] * x[8] + self.pos_y[i] * x[9]
+            }
             Quantity::WheelHeave(i) => x[3 + corner(i)?],
             Quantity::WheelAccel(i) => aux.accel[3 + corner(i)?],
             Quantity::TireForce(i) => aux.tire[corner(i)?],

@@ -50,6 +50,9 @@ pub enum Quantity {
     Stroke(usize),
     /// Suspension stroke velocity (the actuator stroke velocity), m/s.
     StrokeVelocity(usize),
+    /// Absolute vertical velocity of the body at the corner's suspension mount, m/s (+ up):
+    /// what a skyhook damper reacts to.
+    BodyVelocityAtCorner(usize),
     /// Wheel vertical displacement from static, m.
     WheelHeave(usize),
     /// Wheel vertical acceleration, m/s².

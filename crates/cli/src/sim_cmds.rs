@@ -1,0 +1,307 @@
+//! `ridectl sweep`, `run`, `merge`, `roads`, `damper`, `presets`: argument handling over
+//! the sim crate (all logic lives there).
+
+use crate::args::{DamperArgs, MergeArgs, RoadsArgs, RoadsCommand, RunArgs, SweepArgs};
+use crate::error::CliError;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use sim::config::{ControllerKind, Experiment};
+use sim::sweep::{Shard, SweepOptions};
+use sim::{Setup, SimError};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+fn load(config: Option<&Path>) -> Result<Experiment, CliError> {
+    Ok(match config {
+        Some(p) => Experiment::from_path(p).map_err(SimError::from)?,
+        None => Experiment::embedded_default(),
+    })
+}
+
+fn parse_controllers(names: &[String]) -> Result<Vec<ControllerKind>, CliError> {
+    names
+        .iter()
+        .map(|n| {
+            ControllerKind::from_name(n).ok_or_else(|| {
+                let all: Vec<&str> = ControllerKind::ALL.iter().map(|c| c.name()).collect();
+                CliError::InvalidOption(format!(
+                    "--controllers: unknown controller `{n}`; choose from {}",
+                    all.join(", ")
+                ))
+            })
+        })
+        .collect()
+}
+
+/// Applies the command-line overrides and re-validates (so a bad override is reported
+/// like a bad file field).
+fn apply_overrides(
+    mut e: Experiment,
+    speeds: Option<&[f64]>,
+    roads: Option<&[String]>,
+    controllers: Option<&[String]>,
+    log_speeds: Option<&[f64]>,
+) -> Result<Experiment, CliError> {
+    if let Some(s) = speeds {
+        e.sweep.speeds_kmh = s.to_vec();
+    }
+    if let Some(r) = roads {
+        e.sweep.roads = r.to_vec();
+    }
+    if let Some(c) = controllers {
+        e.sweep.controllers = parse_controllers(c)?;
+    }
+    if let Some(l) = log_speeds {
+        e.sweep.log_speeds_kmh = l.to_vec();
+    }
+    e.validate().map_err(SimError::from)?;
+    Ok(e)
+}
+
+fn progress_bar(total: usize, quiet: bool) -> ProgressBar {
+    let pb = if quiet {
+        ProgressBar::hidden()
+    } else {
+        // indicatif draws nothing when stderr is not a terminal.
+        ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::stderr())
+    };
+    if let Ok(style) = ProgressStyle::with_template(
+        "{spinner} {msg} [{wide_bar}] {pos}/{len} groups, {elapsed} (eta {eta})",
+    ) {
+        pb.set_style(style.progress_chars("=> "));
+    }
+    pb
+}
+
+fn execute(
+    e: Experiment,
+    out: &Path,
+    threads: usize,
+    shard: Option<Shard>,
+    resume: bool,
+    quiet: bool,
+    w: &mut dyn Write,
+) -> Result<(), CliError> {
+    let t0 = std::time::Instant::now();
+    let setup = Setup::new(e)?;
+    let n_groups = sim::sweep::plan(&setup)
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| shard.is_none_or(|s| s.owns(*i)))
+        .count();
+    let pb = progress_bar(n_groups, quiet);
+    pb.set_message("sweep");
+    let opts = SweepOptions {
+        threads,
+        shard,
+        resume_from: resume.then(|| out.to_owned()),
+        points_dir: Some(out.to_owned()),
+    };
+    let results = sim::sweep::sweep(&setup, &opts, &|done, _| pb.set_position(done as u64))?;
+    pb.finish_and_clear();
+    sim::report::write_all(&setup, &results, out)?;
+    let rows = sim::sweep::rows(&results);
+    print_table(&setup, &rows, w).map_err(CliError::Print)?;
+    writeln!(
+        w,
+        "\n{} runs in {:.2} s; wrote {}/summary.csv, summary.json, log.mcap, plots/",
+        rows.len(),
+        t0.elapsed().as_secs_f64(),
+        out.display()
+    )
+    .map_err(CliError::Print)
+}
+
+fn print_table(
+    setup: &Setup,
+    rows: &[sim::summary::SummaryRow],
+    w: &mut dyn Write,
+) -> std::io::Result<()> {
+    for f in &setup.fits {
+        writeln!(
+            w,
+            "identified {:<9}: {} samples, {} regressors, rank {}, cond ≈ {:.2e}, {}, fit {}",
+            f.model,
+            f.samples,
+            f.regressors,
+            f.rank,
+            f.condition_estimate,
+            f.solver,
+            f.fit
+                .iter()
+                .map(|v| format!("{v:.3}"))
+                .collect::<Vec<_>>()
+                .join(" ")
+        )?;
+    }
+    writeln!(
+        w,
+        "\n{:<10} {:>6} {:<16} {:>10} {:>7} {:>10} {:>10} {:>10} {:>8}",
+        "road", "km/h", "controller", "J_y", "Ĵ_y", "F rms N", "P rms W", "F peak N", "AP W"
+    )?;
+    for r in rows {
+        writeln!(
+            w,
+            "{:<10} {:>6} {:<16} {:>10.4} {:>7.3} {:>10.1} {:>10.1} {:>10.1} {:>8.3}",
+            r.road,
+            sim::summary::fmt_speed(r.speed_kmh),
+            r.controller,
+            r.j_y,
+            r.j_y_hat,
+            r.rms_force_n,
+            r.rms_power_w,
+            r.peak_force_n,
+            r.absorbed_power_w
+        )?;
+    }
+    let limits = sim::report::ride_limits(setup, rows).unwrap_or_default();
+    if !limits.is_empty() {
+        writeln!(w, "\nride-limited speed (6 W absorbed power):")?;
+        for l in limits {
+            let v = l
+                .speed_kmh
+                .map_or_else(|| l.status.to_owned(), |v| format!("{v:.1} km/h"));
+            writeln!(w, "  {:<10} {:<16} {v}", l.road, l.controller)?;
+        }
+    }
+    Ok(())
+}
+
+/// `ridectl sweep`.
+pub fn sweep(a: &SweepArgs, w: &mut dyn Write) -> Result<(), CliError> {
+    let e = apply_overrides(
+        load(a.config.as_deref())?,
+        a.speeds.as_deref(),
+        a.roads.as_deref(),
+        a.controllers.as_deref(),
+        a.log_speeds.as_deref(),
+    )?;
+    if a.print_config {
+        return write!(w, "{}", e.to_toml()).map_err(CliError::Print);
+    }
+    let shard = match &a.shard {
+        Some(s) => Some(Shard::parse(s).ok_or_else(|| {
+            CliError::InvalidOption(format!("--shard `{s}`: expected K/N with 1 ≤ K ≤ N"))
+        })?),
+        None => None,
+    };
+    execute(e, &a.out, a.threads, shard, a.resume, a.quiet, w)
+}
+
+/// `ridectl run`: one road at one speed, every controller, full logs.
+pub fn run(a: &RunArgs, w: &mut dyn Write) -> Result<(), CliError> {
+    let speeds = [a.speed];
+    let roads = a.road.clone().map(|r| vec![r]);
+    let e = apply_overrides(
+        load(a.config.as_deref())?,
+        Some(&speeds),
+        roads.as_deref(),
+        a.controllers.as_deref(),
+        Some(&speeds),
+    )?;
+    execute(e, &a.out, 1, None, false, true, w)
+}
+
+/// `ridectl merge`.
+pub fn merge(a: &MergeArgs, w: &mut dyn Write) -> Result<(), CliError> {
+    let first = a.dirs.first().ok_or_else(|| {
+        CliError::InvalidOption("merge: give at least one shard directory".into())
+    })?;
+    let summary = first.join("summary.json");
+    let text = std::fs::read_to_string(&summary).map_err(|source| CliError::ReadInput {
+        path: summary.display().to_string(),
+        source,
+    })?;
+    let v: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|err| CliError::InvalidOption(format!("{}: {err}", summary.display())))?;
+    let toml_text = v["experiment"].as_str().unwrap_or("");
+    let base = v["experiment_dir"]
+        .as_str()
+        .map_or_else(|| PathBuf::from("."), PathBuf::from);
+    let e = Experiment::from_toml_str(toml_text, &summary.display().to_string(), &base)
+        .map_err(SimError::from)?;
+    let setup = Setup::new(e)?;
+    let controllers = setup.experiment.controllers();
+    let mut results = Vec::new();
+    for g in sim::sweep::plan(&setup) {
+        let logged = sim::sweep::is_logged(&setup, g.speed_kmh);
+        let found = a
+            .dirs
+            .iter()
+            .find_map(|d| sim::sweep::read_point(d, &g, &controllers));
+        let r = match (found, logged) {
+            // Logged groups are re-run for their time histories (deterministic, so equal).
+            (Some(_), true) | (None, true) => sim::sweep::run_group(&setup, &g, true)?,
+            (Some(r), false) => r,
+            (None, false) => {
+                return Err(CliError::InvalidOption(format!(
+                    "merge: no shard holds {} (points/{}.json); run the missing shard first",
+                    sim::report::group_label(&g.road, g.speed_kmh),
+                    g.stem()
+                )));
+            }
+        };
+        results.push(r);
+    }
+    sim::report::write_all(&setup, &results, &a.out)?;
+    writeln!(
+        w,
+        "merged {} groups from {} directories into {}",
+        results.len(),
+        a.dirs.len(),
+        a.out.display()
+    )
+    .map_err(CliError::Print)
+}
+
+/// `ridectl roads ...`.
+pub fn roads(a: &RoadsArgs, w: &mut dyn Write) -> Result<(), CliError> {
+    let p = |e: std::io::Error| CliError::Print(e);
+    match &a.command {
+        RoadsCommand::List => {
+            for (name, what) in sim::roads::BUILTIN_DESCRIPTIONS {
+                writeln!(w, "{name:<10} {what}").map_err(p)?;
+            }
+            writeln!(
+                w,
+                "\nor any CSV file `distance_m,left_m[,right_m]` (see roads/README.md)"
+            )
+            .map_err(p)?;
+        }
+        RoadsCommand::Show { road } => {
+            let r = sim::roads::load_any(road).map_err(SimError::from)?;
+            let s = sim::roads::describe(&r, road);
+            writeln!(w, "{s}").map_err(p)?;
+        }
+        RoadsCommand::Generate {
+            iso8608,
+            preset,
+            length_m,
+            seed,
+            out,
+        } => {
+            let text =
+                sim::roads::generate_csv(iso8608.as_deref(), preset.as_deref(), *length_m, *seed)
+                    .map_err(SimError::from)?;
+            sim::output::write_atomic(out, text.as_bytes())?;
+            writeln!(w, "wrote {}", out.display()).map_err(p)?;
+        }
+    }
+    Ok(())
+}
+
+/// `ridectl damper characterize`.
+pub fn damper(a: &DamperArgs, w: &mut dyn Write) -> Result<(), CliError> {
+    let files = sim::damper::characterize(&a.out, &a.currents, a.amplitude_m, a.frequency_hz)?;
+    for line in &files.table {
+        writeln!(w, "{line}").map_err(CliError::Print)?;
+    }
+    for f in &files.written {
+        writeln!(w, "wrote {}", f.display()).map_err(CliError::Print)?;
+    }
+    Ok(())
+}
+
+/// `ridectl presets`.
+pub fn presets(w: &mut dyn Write) -> Result<(), CliError> {
+    write!(w, "{}", sim::presets::describe()).map_err(CliError::Print)
+}

@@ -1,0 +1,816 @@
+//! Experiment files (TOML): what to simulate, validated field by field.
+//!
+//! Every section has documented defaults, so an empty file is the embedded default
+//! experiment (the report's set-up, [`DEFAULT_EXPERIMENT`]). Unknown keys are refused with
+//! toml's line and column; every value is checked by [`Experiment::validate`], and a bad
+//! one is reported with its dotted field path (e.g. `sweep.speeds_kmh[3]`).
+//! Units: SI everywhere except the fields whose names say `_kmh` (vehicle speed, the unit
+//! engineers quote it in).
+
+use crate::error::ConfigError;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// The embedded default experiment: modified HMMWV, 7-DOF, Sine road, open loop and the
+/// three linear GPC variants, 5 … 80 km/h (README decision 12). `ridectl sweep` with no
+/// arguments runs it.
+pub const DEFAULT_EXPERIMENT: &str = include_str!("../experiments/report_sine.toml");
+
+/// Name used in messages for the embedded default.
+pub const EMBEDDED_NAME: &str = "<embedded default experiment>";
+
+/// Which ride model to simulate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PlantKind {
+    /// The 7-DOF full vehicle (heave, pitch, roll, four wheel hops).
+    FullCar,
+    /// The 2-DOF quarter car.
+    QuarterCar,
+}
+
+/// How the controller's command reaches the vehicle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ActuatorKind {
+    /// An ideal force actuator in parallel with the passive damper, clipped at
+    /// `force_limit_n`.
+    Ideal,
+    /// The bidirectional MR damper replaces the passive damper; a wanted force is turned
+    /// into a coil current by the damper's inverse model, and what the damper cannot give
+    /// is clipped (clipped-optimal semi-active control).
+    MrDamper,
+}
+
+/// A controller of the sweep.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ControllerKind {
+    /// Open loop: the passive vehicle (with an MR damper: held at `mr_damper.passive_current_a`).
+    Passive,
+    /// Skyhook baseline: `F = −c_sky · v_body` at each corner.
+    Skyhook,
+    /// GPC with implicit disturbance (road unmeasured).
+    GpcImplicit,
+    /// GPC with explicit disturbance (past road heights measured).
+    GpcExplicit,
+    /// GPC with preview (road ahead measured over `hd` steps).
+    GpcPreview,
+    /// Constrained preview GPC: the force limit (or, with an MR damper, the passivity
+    /// constraint) solved as a QP by Clarabel.
+    GpcConstrained,
+    /// Bilinear GPC commanding the MR damper's coil current directly.
+    Bgpc,
+}
+
+impl ControllerKind {
+    /// Every controller, in report order.
+    pub const ALL: [ControllerKind; 7] = [
+        ControllerKind::Passive,
+        ControllerKind::Skyhook,
+        ControllerKind::GpcImplicit,
+        ControllerKind::GpcExplicit,
+        ControllerKind::GpcPreview,
+        ControllerKind::GpcConstrained,
+        ControllerKind::Bgpc,
+    ];
+
+    /// The kebab-case name used in files and on the command line.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            ControllerKind::Passive => "passive",
+            ControllerKind::Skyhook => "skyhook",
+            ControllerKind::GpcImplicit => "gpc-implicit",
+            ControllerKind::GpcExplicit => "gpc-explicit",
+            ControllerKind::GpcPreview => "gpc-preview",
+            ControllerKind::GpcConstrained => "gpc-constrained",
+            ControllerKind::Bgpc => "bgpc",
+        }
+    }
+
+    /// Parses a kebab-case name.
+    #[must_use]
+    pub fn from_name(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|c| c.name() == s)
+    }
+
+    /// Whether this controller is a GPC law designed from an identified model.
+    #[must_use]
+    pub fn is_gpc(self) -> bool {
+        !matches!(self, ControllerKind::Passive | ControllerKind::Skyhook)
+    }
+}
+
+/// `[vehicle]`: the plant.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct VehicleSection {
+    /// `"full-car"` (default) or `"quarter-car"`.
+    pub model: PlantKind,
+    /// Preset name. Full car: `hmmwv-modified` (default, decision 9) or `hmmwv-basic`.
+    /// Quarter car: `hmmwv-modified-front` (default for the quarter car),
+    /// `hmmwv-modified-rear`, `astr-rig`, `mathworks`.
+    pub preset: Option<String>,
+    /// A parameter TOML file (vehicle-dyn's format) instead of a preset, relative to the
+    /// experiment file.
+    pub params_file: Option<PathBuf>,
+    /// Control period, s (default 0.01, report).
+    pub control_period_s: f64,
+    /// RK4 substeps per control period (default 10, i.e. 1 ms).
+    pub substeps: usize,
+}
+
+impl Default for VehicleSection {
+    fn default() -> Self {
+        Self {
+            model: PlantKind::FullCar,
+            preset: None,
+            params_file: None,
+            control_period_s: 0.01,
+            substeps: 10,
+        }
+    }
+}
+
+/// `[actuator]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ActuatorSection {
+    /// `"ideal"` (default) or `"mr-damper"`. bGPC always commands the MR damper's current.
+    pub kind: ActuatorKind,
+    /// Ideal actuator force limit, N (default 1.5e5, report Table 2).
+    pub force_limit_n: f64,
+}
+
+impl Default for ActuatorSection {
+    fn default() -> Self {
+        Self {
+            kind: ActuatorKind::Ideal,
+            force_limit_n: 1.5e5,
+        }
+    }
+}
+
+/// `[mr_damper]`: the semi-active damper used by `actuator.kind = "mr-damper"` and bGPC.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MrDamperSection {
+    /// Coil current of the open-loop (passive) MR vehicle, A (default 0: the permanent
+    /// magnet's fail-safe field alone).
+    pub passive_current_a: f64,
+    /// Time into each run at which the damper driver loses power (fail-safe test), s;
+    /// none by default.
+    pub power_loss_at_s: Option<f64>,
+}
+
+impl Default for MrDamperSection {
+    fn default() -> Self {
+        Self {
+            passive_current_a: 0.0,
+            power_loss_at_s: None,
+        }
+    }
+}
+
+/// `[sweep]`: the grid of runs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SweepSection {
+    /// Roads: built-in `sine`, `curb`, `perryman3` (the surrogate, decision 10), `flat`, or
+    /// the `name` of a `[[road]]` table.
+    pub roads: Vec<String>,
+    /// Vehicle speeds, km/h (default 5 … 80 in steps of 5, decision 12).
+    pub speeds_kmh: Vec<f64>,
+    /// Controllers; the open loop (`passive`) is always run beside them (decision 12).
+    pub controllers: Vec<ControllerKind>,
+    /// Distance driven per run, m (default 150, report §6).
+    pub run_length_m: f64,
+    /// Speeds whose time histories go into the MCAP log and the time-history plots, km/h.
+    pub log_speeds_kmh: Vec<f64>,
+}
+
+impl Default for SweepSection {
+    fn default() -> Self {
+        Self {
+            roads: vec!["sine".into()],
+            speeds_kmh: (1..=16).map(|k| 5.0 * f64::from(k)).collect(),
+            controllers: vec![
+                ControllerKind::Passive,
+                ControllerKind::GpcImplicit,
+                ControllerKind::GpcExplicit,
+                ControllerKind::GpcPreview,
+            ],
+            run_length_m: 150.0,
+            log_speeds_kmh: vec![50.0],
+        }
+    }
+}
+
+/// `[gpc]`: the GPC design shared by every GPC controller (report Table 2 defaults).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GpcSection {
+    /// ARX order p (default 8).
+    pub order: usize,
+    /// Prediction horizon hp (default 8).
+    pub hp: usize,
+    /// Control horizon hc ≤ hp (default 8).
+    pub hc: usize,
+    /// Preview horizon hd ≤ hp (default 8 = 0.08 s).
+    pub hd: usize,
+    /// Output weights Q1 (diagonal, one per sensor channel; default 50, 10, 1 for body
+    /// acceleration in g, pitch in deg, roll in deg).
+    pub q1: Vec<f64>,
+    /// Control weight R1 = r1·I, per N² (default 1e-7, report §6.2).
+    pub r1: f64,
+}
+
+impl Default for GpcSection {
+    fn default() -> Self {
+        Self {
+            order: 8,
+            hp: 8,
+            hc: 8,
+            hd: 8,
+            q1: vec![50.0, 10.0, 1.0],
+            r1: 1e-7,
+        }
+    }
+}
+
+/// `[controller.<name>]`: per-controller overrides of `[gpc]` (e.g. a different R1 for
+/// the implicit law, as the report tuned R per variant).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerOverride {
+    /// Control weight R1 = r1·I.
+    pub r1: Option<f64>,
+    /// Output weights Q1.
+    pub q1: Option<Vec<f64>>,
+    /// Prediction horizon.
+    pub hp: Option<usize>,
+    /// Control horizon.
+    pub hc: Option<usize>,
+    /// Preview horizon.
+    pub hd: Option<usize>,
+}
+
+/// `[identification]`: the identification experiment of decision 11.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct IdentificationSection {
+    /// Road driven during identification (default `perryman3`, the surrogate).
+    pub road: String,
+    /// Speed, km/h (default 40).
+    pub speed_kmh: f64,
+    /// Samples L at the control period (default 400).
+    pub samples: usize,
+    /// Standard deviation of the band-limited white-noise force on each actuator, N.
+    ///
+    /// Default 4000 N: on the modified HMMWV driving the Perryman 3 surrogate at 40 km/h
+    /// this makes the actuator-driven share of the body response about the size of the
+    /// road-driven share (decision 11), so neither the road (unmeasured in the implicit
+    /// variant) swamps the actuator's effect nor does the excitation drive the suspension
+    /// into its bump stops. `tests/sim_identification.rs` checks the ratio.
+    pub amplitude_n: f64,
+    /// Seed of the excitation (default 11).
+    pub seed: u64,
+    /// The user's own identification data (CSV with the columns that
+    /// `ridectl run --write-id-data` writes) instead of the simulated experiment, relative
+    /// to the experiment file.
+    pub data_file: Option<PathBuf>,
+}
+
+impl Default for IdentificationSection {
+    fn default() -> Self {
+        Self {
+            road: "perryman3".into(),
+            speed_kmh: 40.0,
+            samples: 400,
+            amplitude_n: 4000.0,
+            seed: 11,
+            data_file: None,
+        }
+    }
+}
+
+/// `[skyhook]`: the skyhook baseline.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SkyhookSection {
+    /// Skyhook damping coefficient per corner, N·s/m. Default: none, which means
+    /// `2·damping_ratio·√(k_w·m_c)` with the corner's wheel rate and sprung-mass share.
+    pub c_sky_ns_per_m: Option<f64>,
+    /// Damping ratio of the default coefficient (default 0.7).
+    pub damping_ratio: f64,
+}
+
+impl Default for SkyhookSection {
+    fn default() -> Self {
+        Self {
+            c_sky_ns_per_m: None,
+            damping_ratio: 0.7,
+        }
+    }
+}
+
+/// `[sensors]`: measurement imperfections, all off by default as in the report.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SensorSection {
+    /// White-noise standard deviation per sensor channel, in the channel's unit (empty =
+    /// no noise).
+    pub noise_std: Vec<f64>,
+    /// Constant bias per channel (empty = none).
+    pub bias: Vec<f64>,
+    /// Measurement latency in control periods (default 0).
+    pub latency_steps: usize,
+    /// White noise on the previewed and measured road heights, m (default 0).
+    pub road_noise_std_m: f64,
+    /// Seed of the sensor noise (default 0; each run derives its own stream from it).
+    pub seed: u64,
+}
+
+/// `[[road]]`: a road defined in the experiment.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RoadSection {
+    /// Name used in `sweep.roads`.
+    pub name: String,
+    /// A road CSV (`distance_m,left_m[,right_m]`), relative to the experiment file.
+    pub file: Option<PathBuf>,
+    /// ISO 8608 class `A` … `H` of a generated two-track road.
+    pub iso8608_class: Option<String>,
+    /// Length of a generated road, m (default 250).
+    pub length_m: Option<f64>,
+    /// Seed of a generated road (default 1).
+    pub seed: Option<u64>,
+}
+
+/// A whole experiment file.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Experiment {
+    /// A name for the experiment (shown in logs and plots).
+    pub name: Option<String>,
+    /// The plant.
+    pub vehicle: VehicleSection,
+    /// The actuator.
+    pub actuator: ActuatorSection,
+    /// The MR damper.
+    pub mr_damper: MrDamperSection,
+    /// The grid.
+    pub sweep: SweepSection,
+    /// GPC design.
+    pub gpc: GpcSection,
+    /// Per-controller overrides, keyed by controller name.
+    pub controller: BTreeMap<String, ControllerOverride>,
+    /// Identification experiment.
+    pub identification: IdentificationSection,
+    /// Skyhook baseline.
+    pub skyhook: SkyhookSection,
+    /// Sensor imperfections.
+    pub sensors: SensorSection,
+    /// Roads defined here.
+    pub road: Vec<RoadSection>,
+    /// Directory relative paths are resolved against (the experiment file's directory);
+    /// not part of the file.
+    #[serde(skip)]
+    pub base_dir: PathBuf,
+    /// Where the experiment came from, for messages; not part of the file.
+    #[serde(skip)]
+    pub source: String,
+}
+
+/// Built-in road names.
+pub const BUILTIN_ROADS: [&str; 4] = ["sine", "curb", "perryman3", "flat"];
+
+impl Experiment {
+    /// The embedded default experiment.
+    ///
+    /// # Panics
+    /// Never: the embedded file is checked by a unit test.
+    #[must_use]
+    pub fn embedded_default() -> Self {
+        Self::from_toml_str(DEFAULT_EXPERIMENT, EMBEDDED_NAME, Path::new("."))
+            .expect("the embedded default experiment is valid")
+    }
+
+    /// Parses and validates an experiment; `source` names it in messages and `base_dir`
+    /// resolves its relative paths.
+    ///
+    /// # Errors
+    /// A parse error (with line and column) or the first invalid field.
+    pub fn from_toml_str(text: &str, source: &str, base_dir: &Path) -> Result<Self, ConfigError> {
+        let mut e: Experiment = toml::from_str(text).map_err(|err| ConfigError::Parse {
+            file: source.to_owned(),
+            message: err.to_string().trim_end().to_owned(),
+        })?;
+        e.base_dir = base_dir.to_owned();
+        e.source = source.to_owned();
+        e.validate()?;
+        Ok(e)
+    }
+
+    /// Reads, parses and validates an experiment file.
+    ///
+    /// # Errors
+    /// As [`Experiment::from_toml_str`], or the file cannot be read.
+    pub fn from_path(path: &Path) -> Result<Self, ConfigError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
+            file: file.clone(),
+            path: path.to_owned(),
+            source,
+        })?;
+        let base = path.parent().unwrap_or(Path::new(".")).to_owned();
+        Self::from_toml_str(&text, &file, &base)
+    }
+
+    /// The experiment as TOML (for the log's metadata and `--print-config`).
+    #[must_use]
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).unwrap_or_default()
+    }
+
+    /// Resolves a path given in the file against its directory.
+    #[must_use]
+    pub fn resolve(&self, p: &Path) -> PathBuf {
+        if p.is_absolute() {
+            p.to_owned()
+        } else {
+            self.base_dir.join(p)
+        }
+    }
+
+    fn invalid(&self, field: impl Into<String>, reason: impl Into<String>) -> ConfigError {
+        ConfigError::Invalid {
+            file: self.source.clone(),
+            field: field.into(),
+            reason: reason.into(),
+        }
+    }
+
+    /// The controllers to run: `sweep.controllers` with `passive` first (always run, decision
+    /// 12) and duplicates removed, in the order given.
+    #[must_use]
+    pub fn controllers(&self) -> Vec<ControllerKind> {
+        let mut out = vec![ControllerKind::Passive];
+        for &c in &self.sweep.controllers {
+            if !out.contains(&c) {
+                out.push(c);
+            }
+        }
+        out
+    }
+
+    /// The GPC settings of a controller: `[gpc]` with its `[controller.<name>]` overrides.
+    #[must_use]
+    pub fn gpc_for(&self, c: ControllerKind) -> GpcSection {
+        let mut g = self.gpc.clone();
+        if let Some(o) = self.controller.get(c.name()) {
+            if let Some(r) = o.r1 {
+                g.r1 = r;
+            }
+            if let Some(q) = &o.q1 {
+                g.q1.clone_from(q);
+            }
+            if let Some(v) = o.hp {
+                g.hp = v;
+            }
+            if let Some(v) = o.hc {
+                g.hc = v;
+            }
+            if let Some(v) = o.hd {
+                g.hd = v;
+            }
+        }
+        g
+    }
+
+    /// Number of sensor channels of the plant kind (decision 6 defaults).
+    #[must_use]
+    pub fn n_sensors(&self) -> usize {
+        match self.vehicle.model {
+            PlantKind::FullCar => 3,
+            PlantKind::QuarterCar => 2,
+        }
+    }
+
+    /// Checks every field; the first bad one is reported with its path.
+    ///
+    /// # Errors
+    /// [`ConfigError::Invalid`] naming the field.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let v = &self.vehicle;
+        positive_finite(self, "vehicle.control_period_s", v.control_period_s)?;
+        if v.substeps == 0 || v.substeps > 10_000 {
+            return Err(self.invalid("vehicle.substeps", "must be 1 … 10000"));
+        }
+        if v.preset.is_some() && v.params_file.is_some() {
+            return Err(self.invalid(
+                "vehicle.params_file",
+                "give either `preset` or `params_file`, not both",
+            ));
+        }
+        if let Some(p) = &v.preset {
+            let ok: &[&str] = match v.model {
+                PlantKind::FullCar => &FULL_CAR_PRESETS,
+                PlantKind::QuarterCar => &QUARTER_CAR_PRESETS,
+            };
+            if !ok.contains(&p.as_str()) {
+                return Err(self.invalid(
+                    "vehicle.preset",
+                    format!("unknown preset `{p}`; choose one of {}", ok.join(", ")),
+                ));
+            }
+        }
+        positive_finite(self, "actuator.force_limit_n", self.actuator.force_limit_n)?;
+        finite(
+            self,
+            "mr_damper.passive_current_a",
+            self.mr_damper.passive_current_a,
+        )?;
+        if let Some(t) = self.mr_damper.power_loss_at_s
+            && !(t.is_finite() && t >= 0.0)
+        {
+            return Err(self.invalid("mr_damper.power_loss_at_s", "must be ≥ 0 s"));
+        }
+
+        let s = &self.sweep;
+        if s.roads.is_empty() {
+            return Err(self.invalid("sweep.roads", "give at least one road"));
+        }
+        for (i, r) in s.roads.iter().enumerate() {
+            if !BUILTIN_ROADS.contains(&r.as_str()) && !self.road.iter().any(|t| &t.name == r) {
+                return Err(self.invalid(
+                    format!("sweep.roads[{i}]"),
+                    format!(
+                        "unknown road `{r}`; built-in roads are {}, or define it in a [[road]] table",
+                        BUILTIN_ROADS.join(", ")
+                    ),
+                ));
+            }
+        }
+        if s.speeds_kmh.is_empty() {
+            return Err(self.invalid("sweep.speeds_kmh", "give at least one speed"));
+        }
+        check_speeds(self, "sweep.speeds_kmh", &s.speeds_kmh)?;
+        check_speeds(self, "sweep.log_speeds_kmh", &s.log_speeds_kmh)?;
+        positive_finite(self, "sweep.run_length_m", s.run_length_m)?;
+        if s.run_length_m > 100_000.0 {
+            return Err(self.invalid("sweep.run_length_m", "must be ≤ 100 km"));
+        }
+        for (i, c) in s.controllers.iter().enumerate() {
+            if *c == ControllerKind::GpcConstrained && self.gpc.hc == 0 {
+                return Err(self.invalid(format!("sweep.controllers[{i}]"), "needs gpc.hc ≥ 1"));
+            }
+        }
+
+        let n = self.n_sensors();
+        for c in self.controllers() {
+            let prefix = if self.controller.contains_key(c.name()) {
+                format!("controller.{}", c.name())
+            } else {
+                "gpc".to_owned()
+            };
+            self.check_gpc(&prefix, &self.gpc_for(c), n)?;
+        }
+        self.check_gpc("gpc", &self.gpc, n)?;
+        for key in self.controller.keys() {
+            match ControllerKind::from_name(key) {
+                Some(c) if c.is_gpc() => {}
+                _ => {
+                    return Err(self.invalid(
+                        format!("controller.{key}"),
+                        "overrides exist only for gpc-implicit, gpc-explicit, gpc-preview, gpc-constrained and bgpc",
+                    ));
+                }
+            }
+        }
+
+        let id = &self.identification;
+        if !BUILTIN_ROADS.contains(&id.road.as_str())
+            && !self.road.iter().any(|t| t.name == id.road)
+        {
+            return Err(self.invalid("identification.road", format!("unknown road `{}`", id.road)));
+        }
+        positive_finite(self, "identification.speed_kmh", id.speed_kmh)?;
+        positive_finite(self, "identification.amplitude_n", id.amplitude_n)?;
+        let min = 2 * (1 + 11 * self.gpc.order.max(1));
+        if id.samples < min || id.samples > 10_000_000 {
+            return Err(self.invalid(
+                "identification.samples",
+                format!(
+                    "must be at least {min} (twice the regressors of order {}) and ≤ 1e7",
+                    self.gpc.order
+                ),
+            ));
+        }
+
+        if let Some(c) = self.skyhook.c_sky_ns_per_m
+            && !(c.is_finite() && c >= 0.0)
+        {
+            return Err(self.invalid("skyhook.c_sky_ns_per_m", "must be ≥ 0"));
+        }
+        positive_finite(self, "skyhook.damping_ratio", self.skyhook.damping_ratio)?;
+
+        let se = &self.sensors;
+        for (field, v) in [
+            ("sensors.noise_std", &se.noise_std),
+            ("sensors.bias", &se.bias),
+        ] {
+            if !v.is_empty() && v.len() != n {
+                return Err(self.invalid(
+                    field,
+                    format!("give one value per sensor channel ({n}) or none"),
+                ));
+            }
+            for (i, x) in v.iter().enumerate() {
+                if !x.is_finite() || (field == "sensors.noise_std" && *x < 0.0) {
+                    return Err(self.invalid(
+                        format!("{field}[{i}]"),
+                        "must be finite (and ≥ 0 for noise)",
+                    ));
+                }
+            }
+        }
+        if se.latency_steps > 100 {
+            return Err(self.invalid("sensors.latency_steps", "must be ≤ 100"));
+        }
+        if !(se.road_noise_std_m.is_finite() && se.road_noise_std_m >= 0.0) {
+            return Err(self.invalid("sensors.road_noise_std_m", "must be ≥ 0"));
+        }
+
+        let mut names = std::collections::BTreeSet::new();
+        for (i, r) in self.road.iter().enumerate() {
+            let f = |k: &str| format!("road[{i}].{k}");
+            if r.name.is_empty() || BUILTIN_ROADS.contains(&r.name.as_str()) {
+                return Err(
+                    self.invalid(f("name"), "must be non-empty and not a built-in road name")
+                );
+            }
+            if !names.insert(r.name.clone()) {
+                return Err(self.invalid(f("name"), format!("duplicate road name `{}`", r.name)));
+            }
+            match (&r.file, &r.iso8608_class) {
+                (Some(_), None) | (None, Some(_)) => {}
+                _ => {
+                    return Err(
+                        self.invalid(f("file"), "give exactly one of `file` and `iso8608_class`")
+                    );
+                }
+            }
+            if let Some(c) = &r.iso8608_class
+                && crate::roads::parse_class(c).is_none()
+            {
+                return Err(self.invalid(f("iso8608_class"), "must be one of A … H"));
+            }
+            if let Some(l) = r.length_m
+                && !(l.is_finite() && l >= 10.0)
+            {
+                return Err(self.invalid(f("length_m"), "must be ≥ 10 m"));
+            }
+        }
+        Ok(())
+    }
+
+    fn check_gpc(&self, prefix: &str, g: &GpcSection, n: usize) -> Result<(), ConfigError> {
+        if g.order == 0 || g.order > 64 {
+            return Err(self.invalid(format!("{prefix}.order"), "must be 1 … 64"));
+        }
+        if g.hp == 0 || g.hp > 200 {
+            return Err(self.invalid(format!("{prefix}.hp"), "must be 1 … 200"));
+        }
+        if g.hc == 0 || g.hc > g.hp {
+            return Err(self.invalid(format!("{prefix}.hc"), format!("must be 1 … hp ({})", g.hp)));
+        }
+        if g.hd > g.hp {
+            return Err(self.invalid(format!("{prefix}.hd"), format!("must be ≤ hp ({})", g.hp)));
+        }
+        if g.q1.len() != n {
+            return Err(self.invalid(
+                format!("{prefix}.q1"),
+                format!(
+                    "give one weight per sensor channel ({n}), got {}",
+                    g.q1.len()
+                ),
+            ));
+        }
+        for (i, q) in g.q1.iter().enumerate() {
+            if !(q.is_finite() && *q >= 0.0) {
+                return Err(self.invalid(format!("{prefix}.q1[{i}]"), "must be ≥ 0"));
+            }
+        }
+        if !(g.r1.is_finite() && g.r1 > 0.0) {
+            return Err(self.invalid(format!("{prefix}.r1"), "must be > 0"));
+        }
+        Ok(())
+    }
+}
+
+/// Full-car preset names.
+pub const FULL_CAR_PRESETS: [&str; 2] = ["hmmwv-modified", "hmmwv-basic"];
+/// Quarter-car preset names.
+pub const QUARTER_CAR_PRESETS: [&str; 4] = [
+    "hmmwv-modified-front",
+    "hmmwv-modified-rear",
+    "astr-rig",
+    "mathworks",
+];
+
+fn finite(e: &Experiment, field: &str, v: f64) -> Result<(), ConfigError> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(e.invalid(field, "must be finite"))
+    }
+}
+
+fn positive_finite(e: &Experiment, field: &str, v: f64) -> Result<(), ConfigError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(e.invalid(field, format!("must be a finite number > 0, got {v}")))
+    }
+}
+
+fn check_speeds(e: &Experiment, field: &str, v: &[f64]) -> Result<(), ConfigError> {
+    for (i, s) in v.iter().enumerate() {
+        if !(s.is_finite() && *s > 0.0 && *s <= 300.0) {
+            return Err(e.invalid(
+                format!("{field}[{i}]"),
+                format!("must be a speed in (0, 300] km/h, got {s}"),
+            ));
+        }
+        if v[..i].contains(s) {
+            return Err(e.invalid(format!("{field}[{i}]"), format!("duplicate speed {s}")));
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn embedded_default_is_the_report_setup() {
+        let e = Experiment::embedded_default();
+        assert_eq!(e.vehicle.model, PlantKind::FullCar);
+        assert_eq!(e.sweep.roads, ["sine"]);
+        assert_eq!(e.sweep.speeds_kmh.len(), 16);
+        assert_eq!(e.sweep.speeds_kmh[0], 5.0);
+        assert_eq!(e.sweep.speeds_kmh[15], 80.0);
+        assert_eq!(e.controllers().len(), 4);
+        assert_eq!(e.gpc.q1, [50.0, 10.0, 1.0]);
+    }
+
+    #[test]
+    fn empty_file_equals_defaults() {
+        let e = Experiment::from_toml_str("", "x", Path::new(".")).unwrap();
+        assert_eq!(e.sweep, SweepSection::default());
+        assert_eq!(e.gpc, GpcSection::default());
+    }
+
+    fn err(text: &str) -> String {
+        Experiment::from_toml_str(text, "exp.toml", Path::new("."))
+            .unwrap_err()
+            .to_string()
+    }
+
+    #[test]
+    fn bad_fields_are_named() {
+        assert!(err("[sweep]\nspeeds_kmh = [10, -5]").contains("sweep.speeds_kmh[1]"));
+        assert!(err("[sweep]\nroads = [\"moon\"]").contains("sweep.roads[0]"));
+        assert!(err("[gpc]\nq1 = [1.0]").contains("gpc.q1"));
+        assert!(err("[gpc]\nhc = 9").contains("gpc.hc"));
+        assert!(err("[controller.gpc-explicit]\nr1 = -1.0").contains("controller.gpc-explicit.r1"));
+        assert!(err("[controller.passive]\nr1 = 1.0").contains("controller.passive"));
+        assert!(err("[vehicle]\npreset = \"tank\"").contains("vehicle.preset"));
+        assert!(err("[identification]\nsamples = 10").contains("identification.samples"));
+        assert!(err("[[road]]\nname = \"r\"").contains("road[0].file"));
+    }
+
+    #[test]
+    fn unknown_keys_are_refused_with_position() {
+        let m = err("[sweep]\nspeed_kmh = [10]");
+        assert!(
+            m.contains("exp.toml") && m.contains("speed_kmh") && m.contains("line 2"),
+            "{m}"
+        );
+        let m = err("[sweep]\ncontrollers = [\"lqr\"]");
+        assert!(m.contains("lqr"), "{m}");
+    }
+
+    #[test]
+    fn overrides_apply_to_one_controller() {
+        let e =
+            Experiment::from_toml_str("[controller.gpc-implicit]\nr1 = 5e-7", "x", Path::new("."))
+                .unwrap();
+        assert_eq!(e.gpc_for(ControllerKind::GpcImplicit).r1, 5e-7);
+        assert_eq!(e.gpc_for(ControllerKind::GpcPreview).r1, 1e-7);
+    }
+}

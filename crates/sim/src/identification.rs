@@ -1,0 +1,290 @@
+//! The identification experiment of decision 11: band-limited white noise on every
+//! actuator while the passive vehicle drives the identification road; then the ARX fits
+//! the GPC variants are designed from (without the road for the implicit law, with the
+//! road heights under the tires as measured disturbances for explicit and preview).
+//!
+//! "Band-limited white noise" is what Simulink's block of that name produces: a Gaussian
+//! sequence held over each sample period, i.e. white up to the Nyquist frequency of the
+//! control rate (50 Hz at 0.01 s), exactly what a zero-order-hold actuator can apply.
+
+use crate::config::Experiment;
+use crate::error::{ConfigError, SimError};
+use crate::roads::Road;
+use crate::vehicle::Vehicle;
+use faer::Mat;
+use gpc_core::{ArxModel, ArxSpec, Experiment as IdExperiment, ModelMetadata, identify};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use serde::Serialize;
+use std::path::Path;
+use vehicle_dyn::road::WheelInputs;
+
+/// Identification data at the control rate: row k holds the command applied over
+/// `[t_k, t_k+1)` and the outputs and road heights at `t_k+1` (so `y(k)` feels `u(k)`
+/// directly, the β0 term of decision 3).
+#[derive(Debug, Clone, PartialEq)]
+pub struct IdData {
+    /// Actuator forces, N, `L × n_corners`.
+    pub u: Mat<f64>,
+    /// Sensor outputs in sensor units, `L × m`.
+    pub y: Mat<f64>,
+    /// Road heights under the tires, m, `L × n_corners`.
+    pub d: Mat<f64>,
+    /// Sensor channel names (columns of `y`).
+    pub output_names: Vec<String>,
+}
+
+/// The two identified models and their fit reports.
+#[derive(Debug, Clone)]
+pub struct IdentifiedModels {
+    /// ARX without disturbance (implicit GPC).
+    pub implicit: ArxModel,
+    /// ARX with the road heights as measured disturbances (explicit and preview GPC).
+    pub with_disturbance: ArxModel,
+    /// The data they were fitted to.
+    pub data: IdData,
+}
+
+/// A compact fit summary for logs and the summary JSON.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FitSummary {
+    /// Which model.
+    pub model: String,
+    /// Samples used.
+    pub samples: usize,
+    /// Regressors.
+    pub regressors: usize,
+    /// Numerical rank found.
+    pub rank: usize,
+    /// Estimated condition number of the regressor matrix.
+    pub condition_estimate: f64,
+    /// Solver used.
+    pub solver: String,
+    /// Normalised fit per output (1 = perfect one-step prediction).
+    pub fit: Vec<f64>,
+}
+
+impl FitSummary {
+    /// Summary of an identified model.
+    #[must_use]
+    pub fn of(name: &str, m: &ArxModel) -> Self {
+        let r = m.fit_report();
+        Self {
+            model: name.to_owned(),
+            samples: r.map_or(0, |r| r.windows),
+            regressors: r.map_or(0, |r| r.n_regressors),
+            rank: r.map_or(0, |r| r.rank),
+            condition_estimate: r.map_or(f64::NAN, |r| r.condition_estimate),
+            solver: r.map_or_else(String::new, |r| format!("{:?}", r.solver)),
+            fit: r.map_or_else(Vec::new, |r| r.fit.clone()),
+        }
+    }
+}
+
+fn names(prefix: &str, n: usize) -> Vec<String> {
+    const CORNERS: [&str; 4] = ["fl", "fr", "rl", "rr"];
+    (0..n)
+        .map(|i| {
+            if n == 4 {
+                format!("{prefix}_{}", CORNERS[i])
+            } else {
+                format!("{prefix}_{i}")
+            }
+        })
+        .collect()
+}
+
+/// Runs the identification experiment on the passive vehicle.
+///
+/// # Errors
+/// The plant fails to step (e.g. diverges).
+pub fn simulate(e: &Experiment, vehicle: &Vehicle, road: &Road) -> Result<IdData, SimError> {
+    let id = &e.identification;
+    let nc = vehicle.n_corners();
+    let m = vehicle.sensors.len();
+    let l = id.samples;
+    let mut plant = vehicle
+        .plant(false)
+        .map_err(|source| ConfigError::Vehicle {
+            file: e.source.clone(),
+            source: Box::new(source),
+        })?;
+    let inputs = WheelInputs::new(road.clone(), id.speed_kmh / 3.6, vehicle.wheelbase_m());
+    let mut rng = ChaCha8Rng::seed_from_u64(id.seed);
+    let normal = Normal::new(0.0, id.amplitude_n).map_err(|_| ConfigError::Invalid {
+        file: e.source.clone(),
+        field: "identification.amplitude_n".into(),
+        reason: "must be a finite standard deviation".into(),
+    })?;
+    let mut u = Mat::zeros(l, nc);
+    let mut y = Mat::zeros(l, m);
+    let mut d = Mat::zeros(l, nc);
+    let mut force = vec![0.0; nc];
+    let mut out = vec![0.0; m];
+    let p = plant.as_plant_mut();
+    for k in 0..l {
+        for (c, f) in force.iter_mut().enumerate() {
+            *f = normal.sample(&mut rng);
+            u[(k, c)] = *f;
+        }
+        p.step(&inputs, &force, &mut [])
+            .map_err(|source| SimError::Step {
+                run: "identification experiment".into(),
+                time_s: p.time_s(),
+                source,
+            })?;
+        vehicle.sensors.measure(&*p, &mut out)?;
+        let z = inputs.heights_m(p.time_s());
+        for j in 0..m {
+            y[(k, j)] = out[j];
+        }
+        for c in 0..nc {
+            d[(k, c)] = z[c];
+        }
+    }
+    Ok(IdData {
+        u,
+        y,
+        d,
+        output_names: vehicle
+            .sensors
+            .channels
+            .iter()
+            .map(|c| c.name.clone())
+            .collect(),
+    })
+}
+
+/// Fits the implicit and the with-disturbance models of order `gpc.order`.
+///
+/// # Errors
+/// The fit fails (e.g. inputs not persistently exciting).
+pub fn fit(e: &Experiment, data: IdData) -> Result<IdentifiedModels, SimError> {
+    let p = e.gpc.order;
+    let (m, rc, rd) = (data.y.ncols(), data.u.ncols(), data.d.ncols());
+    let meta = |with_d: bool| ModelMetadata {
+        output_names: data.output_names.clone(),
+        control_names: names("force_n", rc),
+        disturbance_names: if with_d { names("road_m", rd) } else { vec![] },
+        sample_time_s: Some(e.vehicle.control_period_s),
+    };
+    let wrap = |what: &str| {
+        let what = what.to_owned();
+        move |source| SimError::Identification { what, source }
+    };
+    let implicit = identify(
+        &ArxSpec::new(p, m, rc),
+        &[IdExperiment::new(data.u.as_ref(), data.y.as_ref())],
+    )
+    .and_then(|model| model.with_metadata(meta(false)))
+    .map_err(wrap("implicit model (no road)"))?;
+    let with_disturbance = identify(
+        &ArxSpec::new(p, m, rc).disturbances(rd),
+        &[IdExperiment::new(data.u.as_ref(), data.y.as_ref()).with_disturbances(data.d.as_ref())],
+    )
+    .and_then(|model| model.with_metadata(meta(true)))
+    .map_err(wrap("model with measured road"))?;
+    Ok(IdentifiedModels {
+        implicit,
+        with_disturbance,
+        data,
+    })
+}
+
+/// Writes identification data as CSV with a header (`force_n_*`, `road_m_*`, then the
+/// sensor names), the format [`read_csv`] reads.
+///
+/// # Errors
+/// Writing fails.
+pub fn write_csv(data: &IdData, path: &Path) -> Result<(), SimError> {
+    let mut s = String::new();
+    let rc = data.u.ncols();
+    let mut header = names("force_n", rc);
+    header.extend(names("road_m", data.d.ncols()));
+    header.extend(data.output_names.iter().cloned());
+    s.push_str(&header.join(","));
+    s.push('\n');
+    for k in 0..data.u.nrows() {
+        let row: Vec<String> = (0..rc)
+            .map(|c| data.u[(k, c)])
+            .chain((0..data.d.ncols()).map(|c| data.d[(k, c)]))
+            .chain((0..data.y.ncols()).map(|c| data.y[(k, c)]))
+            .map(|v| format!("{v:e}"))
+            .collect();
+        s.push_str(&row.join(","));
+        s.push('\n');
+    }
+    crate::output::write_atomic(path, s.as_bytes())
+}
+
+/// Reads identification data written by [`write_csv`] (or by the user in that format)
+/// for a vehicle with `n_corners` actuators and the given sensor names.
+///
+/// # Errors
+/// Missing columns, non-numeric or non-finite values, naming the file, line and column.
+pub fn read_csv(path: &Path, n_corners: usize, sensors: &[String]) -> Result<IdData, ConfigError> {
+    let file = path.display().to_string();
+    let bad = |field: String, reason: String| ConfigError::Invalid {
+        file: file.clone(),
+        field,
+        reason,
+    };
+    let mut rdr = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_path(path)
+        .map_err(|err| bad("(file)".into(), err.to_string()))?;
+    let header: Vec<String> = rdr
+        .headers()
+        .map_err(|err| bad("header".into(), err.to_string()))?
+        .iter()
+        .map(str::to_owned)
+        .collect();
+    let mut wanted = names("force_n", n_corners);
+    wanted.extend(names("road_m", n_corners));
+    wanted.extend(sensors.iter().cloned());
+    let mut cols = Vec::with_capacity(wanted.len());
+    for w in &wanted {
+        match header.iter().position(|h| h == w) {
+            Some(i) => cols.push(i),
+            None => {
+                return Err(bad(
+                    "header".into(),
+                    format!("missing column `{w}` (need {})", wanted.join(", ")),
+                ));
+            }
+        }
+    }
+    let mut rows: Vec<Vec<f64>> = Vec::new();
+    for (r, rec) in rdr.records().enumerate() {
+        let line = r + 2;
+        let rec = rec.map_err(|err| bad(format!("line {line}"), err.to_string()))?;
+        let mut row = Vec::with_capacity(cols.len());
+        for (&c, w) in cols.iter().zip(&wanted) {
+            let text = rec.get(c).unwrap_or("");
+            let v: f64 = text.parse().map_err(|_| {
+                bad(
+                    format!("line {line}, column `{w}`"),
+                    format!("`{text}` is not a number"),
+                )
+            })?;
+            if !v.is_finite() {
+                return Err(bad(
+                    format!("line {line}, column `{w}`"),
+                    "must be finite".into(),
+                ));
+            }
+            row.push(v);
+        }
+        rows.push(row);
+    }
+    let l = rows.len();
+    let nc = n_corners;
+    let m = sensors.len();
+    Ok(IdData {
+        u: Mat::from_fn(l, nc, |k, c| rows[k][c]),
+        d: Mat::from_fn(l, nc, |k, c| rows[k][nc + c]),
+        y: Mat::from_fn(l, m, |k, c| rows[k][2 * nc + c]),
+        output_names: sensors.to_vec(),
+    })
+}

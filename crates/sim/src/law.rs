@@ -1,0 +1,176 @@
+//! Control laws of the sweep, designed once per experiment and instantiated per run.
+
+use crate::config::{ActuatorKind, ControllerKind, Experiment, GpcSection};
+use crate::error::SimError;
+use crate::identification::IdentifiedModels;
+use gpc_core::ArxModel;
+use gpc_core::control::{
+    ConstrainedGpc, ConstraintSettings, GpcController, GpcGains, GpcSettings, Horizons, Passivity,
+    PassivityMode, Variant, Weight,
+};
+
+/// A designed controller, ready to be instantiated for a run.
+#[derive(Debug, Clone)]
+pub enum Design {
+    /// Open loop.
+    Passive,
+    /// Skyhook with one coefficient per corner, N·s/m.
+    Skyhook(Vec<f64>),
+    /// Linear GPC (implicit, explicit or preview).
+    Gpc(Box<GpcController>),
+    /// Constrained preview GPC.
+    Constrained(Box<GpcGains>, Box<ConstraintSettings>),
+}
+
+/// A controller running in one run.
+#[derive(Debug)]
+pub enum Law {
+    /// Open loop.
+    Passive,
+    /// Skyhook.
+    Skyhook(Vec<f64>),
+    /// Linear GPC.
+    Gpc(Box<GpcController>),
+    /// Constrained GPC.
+    Constrained(Box<ConstrainedGpc>),
+}
+
+/// The GPC settings of a `[gpc]` section for a variant.
+#[must_use]
+pub fn gpc_settings(g: &GpcSection, variant: Variant) -> GpcSettings {
+    GpcSettings {
+        horizons: Horizons {
+            prediction: g.hp,
+            control: g.hc,
+            preview: if variant == Variant::Preview { g.hd } else { 0 },
+            beyond_control: gpc_core::control::BeyondControlHorizon::Zero,
+        },
+        q1: Weight::Diagonal(g.q1.clone()),
+        r1: Weight::Scalar(g.r1),
+        variant,
+        warm_up: gpc_core::control::WarmUp::ZeroCommand,
+    }
+}
+
+fn gains(
+    e: &Experiment,
+    c: ControllerKind,
+    model: &ArxModel,
+    variant: Variant,
+) -> Result<GpcGains, SimError> {
+    GpcGains::new(model, &gpc_settings(&e.gpc_for(c), variant)).map_err(|source| {
+        SimError::Control {
+            controller: c.name().to_owned(),
+            source,
+        }
+    })
+}
+
+/// Designs a controller from the identified models.
+///
+/// # Errors
+/// The GPC design fails (e.g. an ill-posed weight).
+pub fn design<'a>(
+    e: &Experiment,
+    c: ControllerKind,
+    models: Option<&'a IdentifiedModels>,
+    skyhook: &[f64],
+    semi_active_bounds: Option<Passivity>,
+) -> Result<Design, SimError> {
+    let need = |m: Option<&'a IdentifiedModels>| -> Result<&'a IdentifiedModels, SimError> {
+        m.ok_or_else(|| SimError::Metrics {
+            run: c.name().into(),
+            message: "no identified model".into(),
+        })
+    };
+    Ok(match c {
+        ControllerKind::Passive => Design::Passive,
+        ControllerKind::Skyhook => Design::Skyhook(skyhook.to_vec()),
+        ControllerKind::GpcImplicit => Design::Gpc(Box::new(GpcController::new(gains(
+            e,
+            c,
+            &need(models)?.implicit,
+            Variant::Implicit,
+        )?))),
+        ControllerKind::GpcExplicit => Design::Gpc(Box::new(GpcController::new(gains(
+            e,
+            c,
+            &need(models)?.with_disturbance,
+            Variant::Explicit,
+        )?))),
+        ControllerKind::GpcPreview => Design::Gpc(Box::new(GpcController::new(gains(
+            e,
+            c,
+            &need(models)?.with_disturbance,
+            Variant::Preview,
+        )?))),
+        ControllerKind::GpcConstrained => {
+            let g = gains(e, c, &need(models)?.with_disturbance, Variant::Preview)?;
+            let mut s = ConstraintSettings::symmetric(g.n_controls, e.actuator.force_limit_n);
+            if e.actuator.kind == ActuatorKind::MrDamper {
+                s.passivity = semi_active_bounds;
+            }
+            Design::Constrained(Box::new(g), Box::new(s))
+        }
+        ControllerKind::Bgpc => {
+            return Err(SimError::Control {
+                controller: c.name().into(),
+                source: gpc_core::ControlError::InvalidSettings {
+                    field: "controller",
+                    reason: "bgpc is designed by crate::bilinear".into(),
+                },
+            });
+        }
+    })
+}
+
+impl Design {
+    /// A fresh controller for one run.
+    ///
+    /// # Errors
+    /// The constrained QP cannot be set up.
+    pub fn instantiate(&self, name: &str) -> Result<Law, SimError> {
+        Ok(match self {
+            Design::Passive => Law::Passive,
+            Design::Skyhook(c) => Law::Skyhook(c.clone()),
+            Design::Gpc(g) => {
+                let mut g = g.clone();
+                g.reset();
+                Law::Gpc(g)
+            }
+            Design::Constrained(g, s) => Law::Constrained(Box::new(
+                ConstrainedGpc::new((**g).clone(), (**s).clone()).map_err(|source| {
+                    SimError::Control {
+                        controller: name.to_owned(),
+                        source,
+                    }
+                })?,
+            )),
+        })
+    }
+
+    /// Preview length in steps (0 unless preview).
+    #[must_use]
+    pub fn preview_steps(&self) -> usize {
+        match self {
+            Design::Gpc(g) => g.export().preview,
+            Design::Constrained(g, _) => g.preview(),
+            _ => 0,
+        }
+    }
+}
+
+/// Passivity bounds for the constrained law from the MR damper's field-off slope and
+/// controllable force (Bingham-type, `gpc.md` §6).
+#[must_use]
+pub fn mr_passivity(damper: &mr_damper::BidirectionalPmDamper) -> Passivity {
+    let (lo, hi) = damper.yield_force_range_n();
+    let _ = lo;
+    let c_off = (damper.viscous_force_n(1.0)).abs();
+    Passivity {
+        c_off,
+        f_controllable: hi,
+        v_epsilon: 1e-3,
+        mode: PassivityMode::FirstMove,
+    }
+}

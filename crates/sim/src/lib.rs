@@ -1,0 +1,37 @@
+//! ridectl's simulation layer: the report's closed-loop experiments end to end.
+//!
+//! An [`Experiment`](config::Experiment) (TOML) names a vehicle, roads, speeds and
+//! controllers. [`Setup`](setup::Setup) prepares what the runs share: the identification
+//! experiment of decision 11 and the GPC designs. [`run::run`] simulates one road × speed ×
+//! controller at the control rate and returns its [`Trace`](trace::Trace); the metrics
+//! module scores it (report eqs 27–32 and the ride metrics of decision 7); [`sweep`]
+//! runs the grid in parallel, deterministically, and writes the summary tables, the MCAP
+//! log and the SVG plots.
+//!
+//! Dependencies point one way: sim uses gpc-core, vehicle-dyn and mr-damper, which know
+//! nothing of each other; the MR damper is adapted to vehicle-dyn's force element here
+//! ([`mr_element`]).
+
+pub mod config;
+pub mod damper;
+pub mod error;
+pub mod identification;
+pub mod law;
+pub mod mcap_log;
+pub mod metrics;
+pub mod mr_element;
+pub mod output;
+pub mod plots;
+pub mod presets;
+pub mod report;
+pub mod roads;
+pub mod run;
+pub mod setup;
+pub mod summary;
+pub mod sweep;
+pub mod trace;
+pub mod vehicle;
+
+pub use config::{ControllerKind, Experiment};
+pub use error::{ConfigError, SimError};
+pub use setup::Setup;

@@ -1,0 +1,139 @@
+//! The MR damper adapted to vehicle-dyn's per-corner force element (decision 13): the
+//! damper force follows the instantaneous stroke velocity at every RK4 substep, and the
+//! Dahl hysteresis variable and the coil current are integrated at the same substeps.
+
+use mr_damper::{
+    BidirectionalPmDamper, CoilCommand, CoilDriver, DamperModel, InverseModel, PmState,
+};
+use vehicle_dyn::{ELEMENT_STATES, ElementState, ForceElement};
+
+// The element keeps two states (Dahl variable, coil current).
+const _: () = assert!(ELEMENT_STATES >= 2);
+
+/// A bidirectional permanent-magnet MR damper behind its coil driver, as a force element.
+///
+/// Element state: `[z, i, 0, 0]` with `z` the damper's Dahl variable and `i` the coil
+/// current in A. The command (current set-point, or power loss) is set between steps.
+///
+/// ```
+/// use sim::mr_element::MrElement;
+/// use vehicle_dyn::ForceElement;
+/// let e = MrElement::hmmwv(0.0);
+/// let mut rate = [0.0; 4];
+/// let f = e.evaluate(0.0, 0.3, &e.state(), &mut rate);
+/// assert!(f < 0.0); // resists extension even at zero current (permanent magnet)
+/// ```
+#[derive(Debug, Clone)]
+pub struct MrElement {
+    damper: BidirectionalPmDamper,
+    coil: CoilDriver,
+    command: CoilCommand,
+    state: ElementState,
+}
+
+impl MrElement {
+    /// The HMMWV preset damper and default coil driver, starting at `current_a` (A).
+    #[must_use]
+    pub fn hmmwv(current_a: f64) -> Self {
+        let damper = mr_damper::presets::hmmwv_bidirectional();
+        let (lo, hi) = damper.current_limits();
+        let i = current_a.clamp(lo, hi);
+        Self {
+            damper,
+            coil: mr_damper::presets::default_coil(),
+            command: CoilCommand::CurrentSetPoint(i),
+            state: [0.0, i, 0.0, 0.0],
+        }
+    }
+
+    /// The damper model.
+    #[must_use]
+    pub fn damper(&self) -> &BidirectionalPmDamper {
+        &self.damper
+    }
+
+    /// Commands a coil current set-point, A (clamped to the damper's current limits).
+    pub fn set_current(&mut self, current_a: f64) {
+        if matches!(self.command, CoilCommand::PowerLoss) {
+            return;
+        }
+        let (lo, hi) = self.damper.current_limits();
+        self.command = CoilCommand::CurrentSetPoint(current_a.clamp(lo, hi));
+    }
+
+    /// The driver loses power: the coil freewheels and the current decays to zero, leaving
+    /// the permanent magnet's fail-safe field. Later set-points are ignored.
+    pub fn lose_power(&mut self) {
+        self.command = CoilCommand::PowerLoss;
+    }
+
+    /// Whether the driver has lost power.
+    #[must_use]
+    pub fn has_power(&self) -> bool {
+        !matches!(self.command, CoilCommand::PowerLoss)
+    }
+
+    /// The coil current now flowing, A.
+    #[must_use]
+    pub fn current_a(&self) -> f64 {
+        self.state[1]
+    }
+
+    /// The current set-point that makes the damper's force closest to `wanted_n` (N) at
+    /// the stroke and stroke velocity now, with the force it aims for (the wanted force
+    /// clipped into the achievable interval).
+    #[must_use]
+    pub fn current_for(
+        &self,
+        stroke_m: f64,
+        stroke_velocity_mps: f64,
+        wanted_n: f64,
+    ) -> (f64, f64) {
+        let s = PmState { z: self.state[0] };
+        let bounds = self.damper.force_bounds(&s, stroke_m, stroke_velocity_mps);
+        let i = self
+            .damper
+            .current_for_force(&s, stroke_m, stroke_velocity_mps, wanted_n)
+            .unwrap_or(0.0);
+        (i, bounds.clip(wanted_n))
+    }
+
+    /// The force at the current state, N.
+    #[must_use]
+    pub fn force_n(&self, stroke_m: f64, stroke_velocity_mps: f64) -> f64 {
+        self.damper.force(
+            &PmState { z: self.state[0] },
+            stroke_m,
+            stroke_velocity_mps,
+            self.state[1],
+        )
+    }
+}
+
+impl ForceElement for MrElement {
+    fn state(&self) -> ElementState {
+        self.state
+    }
+
+    fn set_state(&mut self, state: &ElementState) {
+        self.state = *state;
+    }
+
+    #[inline]
+    fn evaluate(
+        &self,
+        stroke_m: f64,
+        stroke_velocity_mps: f64,
+        state: &ElementState,
+        state_rate: &mut ElementState,
+    ) -> f64 {
+        let s = PmState { z: state[0] };
+        let i = state[1];
+        let ds = self
+            .damper
+            .state_derivative(&s, stroke_m, stroke_velocity_mps, i);
+        state_rate[0] = ds.z;
+        state_rate[1] = self.coil.current_derivative_aps(i, self.command);
+        self.damper.force(&s, stroke_m, stroke_velocity_mps, i)
+    }
+}

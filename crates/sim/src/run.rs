@@ -1,0 +1,279 @@
+//! One closed-loop run: a road at a constant speed with one controller, for the run length.
+//!
+//! Timing (decision 3): at step k the plant is at `t_k`; the controller sees the outputs and
+//! road heights at `t_k` (its `y(k−1)`, `d(k−1)`) and, with preview, the road heights at
+//! `t_k+1 … t_k+hd` (its `d(k … k+hd−1)`), and its command is held over `[t_k, t_k+1)`.
+//! This is the alignment of the identification data (see [`crate::identification`]).
+
+use crate::config::{ActuatorKind, ControllerKind};
+use crate::error::SimError;
+use crate::law::Law;
+use crate::mr_element::MrElement;
+use crate::roads::Road;
+use crate::setup::Setup;
+use crate::trace::Trace;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+use vehicle_dyn::road::WheelInputs;
+use vehicle_dyn::{ForceElement, Quantity};
+
+/// What to run.
+#[derive(Debug, Clone)]
+pub struct RunSpec {
+    /// Road name (as in the experiment).
+    pub road_name: String,
+    /// The road.
+    pub road: Road,
+    /// Vehicle speed, km/h.
+    pub speed_kmh: f64,
+    /// Controller.
+    pub controller: ControllerKind,
+}
+
+impl RunSpec {
+    /// `road speed controller`, for messages.
+    #[must_use]
+    pub fn label(&self) -> String {
+        format!(
+            "{} {} km/h {}",
+            self.road_name,
+            crate::summary::fmt_speed(self.speed_kmh),
+            self.controller.name()
+        )
+    }
+}
+
+/// A stable 64-bit FNV-1a hash, so per-run random streams do not depend on thread
+/// scheduling or on Rust's randomised `HashMap` hasher.
+#[must_use]
+pub fn stable_hash(s: &str) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in s.bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    h
+}
+
+/// Runs one closed loop and records its trace at the control rate.
+///
+/// # Errors
+/// The controller or plant fails, or the run diverges.
+pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
+    let e = &setup.experiment;
+    let label = spec.label();
+    let vehicle = &setup.vehicle;
+    let nc = vehicle.n_corners();
+    let m = vehicle.sensors.len();
+    let dt = vehicle.integrator.control_period_s();
+    let speed = spec.speed_kmh / 3.6;
+    let n = (e.sweep.run_length_m / (speed * dt)).ceil() as usize;
+    let semi_active = e.actuator.kind == ActuatorKind::MrDamper;
+    let mut plant = vehicle.plant(semi_active).map_err(|source| {
+        SimError::Config(crate::error::ConfigError::Vehicle {
+            file: e.source.clone(),
+            source: Box::new(source),
+        })
+    })?;
+    let design = setup.design(spec.controller)?;
+    let mut law = design.instantiate(spec.controller.name())?;
+    let hd = design.preview_steps();
+    let inputs = WheelInputs::new(spec.road.clone(), speed, vehicle.wheelbase_m());
+
+    let mut elements: Vec<MrElement> = if semi_active {
+        let i0 = e.mr_damper.passive_current_a;
+        (0..nc).map(|_| MrElement::hmmwv(i0)).collect()
+    } else {
+        Vec::new()
+    };
+
+    let se = &e.sensors;
+    let mut rng = ChaCha8Rng::seed_from_u64(se.seed ^ stable_hash(&label));
+    let latency = se.latency_steps;
+    // Ring of past measurements for the latency (latency + 1 slots of m values).
+    let mut y_ring = vec![0.0; (latency + 1) * m];
+    let mut y_true = vec![0.0; m];
+    let mut y_meas = vec![0.0; m];
+    let mut d_prev = vec![0.0; nc];
+    let mut preview = vec![0.0; hd * nc];
+    let mut wanted = vec![0.0; nc];
+    let mut force = vec![0.0; nc];
+    let mut v_stroke = vec![0.0; nc];
+    let limit = e.actuator.force_limit_n;
+    let power_loss_step = e
+        .mr_damper
+        .power_loss_at_s
+        .map(|t| (t / dt).round() as usize);
+
+    let mut trace = Trace::new(&label, dt, n, m, nc);
+    let p = plant.as_plant_mut();
+    for k in 0..n {
+        let t = p.time_s();
+        // Measurements at t_k (the controller's y(k−1), d(k−1)).
+        vehicle.sensors.measure(&*p, &mut y_true)?;
+        let slot = k % (latency + 1);
+        y_ring[slot * m..(slot + 1) * m].copy_from_slice(&y_true);
+        let old = (k + 1) % (latency + 1);
+        let delayed = if k >= latency {
+            &y_ring[old * m..(old + 1) * m]
+        } else {
+            &y_ring[..0]
+        };
+        for j in 0..m {
+            let base = delayed.get(j).copied().unwrap_or(0.0);
+            let noise = if se.noise_std.is_empty() {
+                0.0
+            } else {
+                let z: f64 = StandardNormal.sample(&mut rng);
+                se.noise_std[j] * z
+            };
+            let bias = se.bias.get(j).copied().unwrap_or(0.0);
+            y_meas[j] = base + noise + bias;
+        }
+        let z_now = inputs.heights_m(t);
+        for c in 0..nc {
+            d_prev[c] = z_now[c] + road_noise(&mut rng, se.road_noise_std_m);
+            v_stroke[c] = p.stroke_velocity_mps(c).unwrap_or(0.0);
+        }
+        for j in 0..hd {
+            let z = inputs.heights_m(t + (j + 1) as f64 * dt);
+            for c in 0..nc {
+                preview[j * nc + c] = z[c] + road_noise(&mut rng, se.road_noise_std_m);
+            }
+        }
+
+        // The law's wanted actuator force, N (+ up on the body).
+        match &mut law {
+            Law::Passive => wanted.fill(0.0),
+            Law::Skyhook(c_sky) => {
+                for c in 0..nc {
+                    let vb = p.quantity(Quantity::BodyVelocityAtCorner(c)).unwrap_or(0.0);
+                    wanted[c] = -c_sky[c] * vb;
+                }
+            }
+            Law::Gpc(g) => {
+                let u = g
+                    .step(&y_meas, gpc_d(g.export().n_disturbances, &d_prev), &preview)
+                    .map_err(|source| SimError::Control {
+                        controller: label.clone(),
+                        source,
+                    })?;
+                wanted.copy_from_slice(u);
+            }
+            Law::Constrained(g) => {
+                let u = g
+                    .step(&y_meas, &d_prev, &preview, &v_stroke)
+                    .map_err(|source| SimError::Control {
+                        controller: label.clone(),
+                        source,
+                    })?;
+                wanted.copy_from_slice(u);
+            }
+        }
+
+        // The actuator: what is really applied.
+        if semi_active {
+            if power_loss_step == Some(k) {
+                elements.iter_mut().for_each(MrElement::lose_power);
+            }
+            for c in 0..nc {
+                let x = p.stroke_m(c).unwrap_or(0.0);
+                if matches!(law, Law::Passive) {
+                    elements[c].set_current(e.mr_damper.passive_current_a);
+                    force[c] = 0.0;
+                } else {
+                    let (i, aimed) = elements[c].current_for(x, v_stroke[c], wanted[c]);
+                    elements[c].set_current(i);
+                    force[c] = aimed;
+                }
+            }
+        } else if matches!(law, Law::Passive) {
+            force.fill(0.0);
+        } else {
+            for c in 0..nc {
+                force[c] = wanted[c].clamp(-limit, limit);
+            }
+        }
+        match &mut law {
+            Law::Gpc(g) => g.set_applied(&force),
+            Law::Constrained(g) => g.set_applied(&force),
+            _ => Ok(()),
+        }
+        .map_err(|source| SimError::Control {
+            controller: label.clone(),
+            source,
+        })?;
+
+        // Step the plant over [t_k, t_k+1).
+        let step = if semi_active {
+            let mut slots: [Option<&mut dyn ForceElement>; 4] = [None, None, None, None];
+            for (s, el) in slots.iter_mut().zip(elements.iter_mut()) {
+                *s = Some(el);
+            }
+            p.step(&inputs, &zero4()[..nc], &mut slots[..nc])
+        } else {
+            p.step(&inputs, &force, &mut [])
+        };
+        step.map_err(|source| SimError::Step {
+            run: label.clone(),
+            time_s: t,
+            source,
+        })?;
+
+        // Record the step's end (t_k+1).
+        vehicle.sensors.measure(&*p, &mut y_true)?;
+        let accel = p.quantity(Quantity::HeaveAccel).unwrap_or(f64::NAN);
+        if !accel.is_finite() || accel.abs() > 1e4 {
+            return Err(SimError::Diverged {
+                run: label,
+                time_s: p.time_s(),
+                what: format!("body acceleration {accel:e} m/s²"),
+            });
+        }
+        let z_end = inputs.heights_m(p.time_s());
+        let rec = trace.push_step(p.time_s());
+        rec.outputs.copy_from_slice(&y_true);
+        *rec.body_accel_mps2 = accel;
+        *rec.pitch_rad = p.quantity(Quantity::Pitch).unwrap_or(0.0);
+        *rec.roll_rad = p.quantity(Quantity::Roll).unwrap_or(0.0);
+        *rec.heave_m = p.quantity(Quantity::Heave).unwrap_or(0.0);
+        for c in 0..nc {
+            rec.wanted_n[c] = wanted[c];
+            rec.force_n[c] = if semi_active {
+                p.quantity(Quantity::ElementForce(c)).unwrap_or(0.0)
+            } else {
+                force[c]
+            };
+            rec.stroke_velocity_mps[c] = p.stroke_velocity_mps(c).unwrap_or(0.0);
+            rec.stroke_m[c] = p.stroke_m(c).unwrap_or(0.0);
+            rec.tire_force_n[c] = p.tire_force_n(c).unwrap_or(0.0);
+            rec.road_m[c] = z_end[c];
+            rec.current_a[c] = elements.get(c).map_or(0.0, MrElement::current_a);
+        }
+    }
+    for c in 0..nc {
+        trace.static_wheel_load_n[c] = p.static_wheel_load_n(c).unwrap_or(f64::NAN);
+    }
+    Ok(trace)
+}
+
+#[inline]
+fn gpc_d(rd: usize, d: &[f64]) -> &[f64] {
+    &d[..rd.min(d.len())]
+}
+
+#[inline]
+fn zero4() -> [f64; 4] {
+    [0.0; 4]
+}
+
+#[inline]
+fn road_noise(rng: &mut ChaCha8Rng, std_m: f64) -> f64 {
+    if std_m > 0.0 {
+        let z: f64 = StandardNormal.sample(rng);
+        std_m * z
+    } else {
+        0.0
+    }
+}

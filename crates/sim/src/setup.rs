@@ -1,0 +1,136 @@
+//! What the runs of an experiment share, prepared once: the vehicle, the roads, the
+//! identified models (one identification per vehicle configuration, reused across the
+//! whole sweep and cached for the life of the process) and the designed controllers.
+
+use crate::config::{ControllerKind, Experiment};
+use crate::error::{ConfigError, SimError};
+use crate::identification::{self, FitSummary, IdentifiedModels};
+use crate::law::{self, Design};
+use crate::roads::{self, Road};
+use crate::vehicle::Vehicle;
+use std::collections::{BTreeMap, HashMap};
+use std::sync::{Arc, Mutex, OnceLock};
+
+/// Shared, read-only state of an experiment's runs.
+#[derive(Debug)]
+pub struct Setup {
+    /// The experiment.
+    pub experiment: Experiment,
+    /// The vehicle.
+    pub vehicle: Vehicle,
+    /// Roads of the sweep by name.
+    pub roads: BTreeMap<String, Road>,
+    /// Identified models (when a GPC controller is run).
+    pub models: Option<Arc<IdentifiedModels>>,
+    /// Fit summaries of the identified models.
+    pub fits: Vec<FitSummary>,
+    designs: BTreeMap<ControllerKind, Design>,
+}
+
+type Cache = Mutex<HashMap<String, Arc<IdentifiedModels>>>;
+
+fn cache() -> &'static Cache {
+    static CACHE: OnceLock<Cache> = OnceLock::new();
+    CACHE.get_or_init(|| Mutex::new(HashMap::new()))
+}
+
+/// The configuration an identification depends on (and nothing else), as a cache key.
+fn id_key(e: &Experiment) -> String {
+    serde_json::json!({
+        "vehicle": e.vehicle,
+        "identification": e.identification,
+        "order": e.gpc.order,
+        "roads": e.road,
+        "base": e.base_dir,
+    })
+    .to_string()
+}
+
+impl Setup {
+    /// Prepares an experiment: builds the vehicle and roads, identifies the models (or
+    /// reads the user's identification data) and designs every controller.
+    ///
+    /// # Errors
+    /// Invalid configuration (roads, vehicle), or identification or design failure.
+    pub fn new(experiment: Experiment) -> Result<Self, SimError> {
+        let e = &experiment;
+        let vehicle = Vehicle::from_experiment(e)?;
+        let dt = e.vehicle.control_period_s;
+        let vmax = e.sweep.speeds_kmh.iter().fold(0.0f64, |a, &b| a.max(b)) / 3.6;
+        let needed = e.sweep.run_length_m + vmax * dt * (e.gpc.hd + 2) as f64;
+        let mut road_map = BTreeMap::new();
+        for name in &e.sweep.roads {
+            road_map.insert(name.clone(), roads::build(e, name, needed)?);
+        }
+        let controllers = e.controllers();
+        let models = if controllers.iter().any(|c| c.is_gpc()) {
+            Some(identify_cached(e, &vehicle)?)
+        } else {
+            None
+        };
+        let fits = models.as_ref().map_or_else(Vec::new, |m| {
+            vec![
+                FitSummary::of("implicit", &m.implicit),
+                FitSummary::of("with-road", &m.with_disturbance),
+            ]
+        });
+        let sky = vehicle.skyhook_coefficients(e.skyhook.c_sky_ns_per_m, e.skyhook.damping_ratio);
+        let passivity = Some(law::mr_passivity(&mr_damper::presets::hmmwv_bidirectional()));
+        let mut designs = BTreeMap::new();
+        for c in controllers {
+            designs.insert(
+                c,
+                law::design(e, c, models.as_deref(), &sky, passivity.clone())?,
+            );
+        }
+        Ok(Self {
+            experiment,
+            vehicle,
+            roads: road_map,
+            models,
+            fits,
+            designs,
+        })
+    }
+
+    /// The designed controller `c`.
+    ///
+    /// # Errors
+    /// `c` is not among the experiment's controllers.
+    pub fn design(&self, c: ControllerKind) -> Result<&Design, SimError> {
+        self.designs.get(&c).ok_or_else(|| {
+            SimError::Config(ConfigError::Invalid {
+                file: self.experiment.source.clone(),
+                field: "sweep.controllers".into(),
+                reason: format!("controller `{}` is not part of this experiment", c.name()),
+            })
+        })
+    }
+}
+
+fn identify_cached(e: &Experiment, vehicle: &Vehicle) -> Result<Arc<IdentifiedModels>, SimError> {
+    let key = id_key(e);
+    if let Some(m) = cache().lock().ok().and_then(|c| c.get(&key).cloned()) {
+        return Ok(m);
+    }
+    let id = &e.identification;
+    let data = if let Some(f) = &id.data_file {
+        let names: Vec<String> = vehicle
+            .sensors
+            .channels
+            .iter()
+            .map(|c| c.name.clone())
+            .collect();
+        identification::read_csv(&e.resolve(f), vehicle.n_corners(), &names)?
+    } else {
+        let dt = e.vehicle.control_period_s;
+        let needed = id.speed_kmh / 3.6 * dt * id.samples as f64 + vehicle.wheelbase_m();
+        let road = roads::build(e, &id.road, needed)?;
+        identification::simulate(e, vehicle, &road)?
+    };
+    let models = Arc::new(identification::fit(e, data)?);
+    if let Ok(mut c) = cache().lock() {
+        c.insert(key, Arc::clone(&models));
+    }
+    Ok(models)
+}

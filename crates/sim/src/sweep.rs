@@ -1,0 +1,268 @@
+//! Speed sweeps: roads × speeds × controllers with the open loop beside each (decision 12),
+//! in parallel with rayon and byte-identical whatever the thread count.
+//!
+//! The unit of work is a *group*: one road at one speed, every controller of the
+//! experiment run on it (the open loop first, since the others are normalised by it).
+//! Results are collected in grid order (roads, then speeds, as given; controllers in
+//! experiment order), never in completion order. Each finished group is written to
+//! `points/` in the output directory, atomically, so an interrupted sweep can be resumed
+//! and a sharded one merged.
+
+use crate::config::ControllerKind;
+use crate::error::SimError;
+use crate::metrics::{RunMetrics, RunSignals, run_metrics};
+use crate::run::{RunSpec, run};
+use crate::setup::Setup;
+use crate::summary::{SummaryRow, fmt_speed};
+use crate::trace::Trace;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// One road at one speed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Group {
+    /// Road name.
+    pub road: String,
+    /// Speed, km/h.
+    pub speed_kmh: f64,
+}
+
+impl Group {
+    /// File stem of the group's point file, e.g. `sine_50kmh`.
+    #[must_use]
+    pub fn stem(&self) -> String {
+        format!("{}_{}kmh", self.road, fmt_speed(self.speed_kmh))
+    }
+}
+
+/// The results of one group.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GroupResult {
+    /// The group.
+    pub group: Group,
+    /// One row per controller, open loop first.
+    pub rows: Vec<SummaryRow>,
+    /// Time histories (only for logged speeds), open loop first.
+    #[serde(skip)]
+    pub traces: Vec<Trace>,
+}
+
+/// Which part of the grid to run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    /// 1-based index K of this shard.
+    pub index: usize,
+    /// Number of shards N.
+    pub count: usize,
+}
+
+impl Shard {
+    /// Parses `K/N` (1 ≤ K ≤ N).
+    #[must_use]
+    pub fn parse(s: &str) -> Option<Self> {
+        let (k, n) = s.split_once('/')?;
+        let (index, count) = (k.trim().parse().ok()?, n.trim().parse().ok()?);
+        (index >= 1 && index <= count).then_some(Self { index, count })
+    }
+
+    /// Whether group number `g` (0-based, grid order) belongs to this shard: groups are
+    /// dealt round-robin so every shard gets low and high speeds alike.
+    #[must_use]
+    pub fn owns(&self, g: usize) -> bool {
+        g % self.count == self.index - 1
+    }
+}
+
+/// Sweep options.
+#[derive(Debug, Clone, Default)]
+pub struct SweepOptions {
+    /// Worker threads (0 = one per core).
+    pub threads: usize,
+    /// Run only this shard of the grid.
+    pub shard: Option<Shard>,
+    /// Skip groups already in this directory's `points/` (and reuse their rows).
+    pub resume_from: Option<PathBuf>,
+    /// Write each finished group to this directory's `points/`.
+    pub points_dir: Option<PathBuf>,
+}
+
+/// The grid of groups in order.
+#[must_use]
+pub fn plan(setup: &Setup) -> Vec<Group> {
+    let e = &setup.experiment;
+    let mut g = Vec::new();
+    for road in &e.sweep.roads {
+        for &v in &e.sweep.speeds_kmh {
+            g.push(Group {
+                road: road.clone(),
+                speed_kmh: v,
+            });
+        }
+    }
+    g
+}
+
+/// Whether the time histories at this speed are kept (for the log and plots).
+#[must_use]
+pub fn is_logged(setup: &Setup, speed_kmh: f64) -> bool {
+    setup
+        .experiment
+        .sweep
+        .log_speeds_kmh
+        .iter()
+        .any(|&s| fmt_speed(s) == fmt_speed(speed_kmh))
+}
+
+/// The metrics of a trace (J_y weighted with the experiment's Q1).
+///
+/// # Errors
+/// The metrics reject the signals (non-finite samples).
+pub fn trace_metrics(setup: &Setup, t: &Trace) -> Result<RunMetrics, SimError> {
+    let q1 = &setup.experiment.gpc.q1;
+    run_metrics(&RunSignals {
+        dt_s: t.dt_s,
+        outputs: &t.outputs,
+        n_outputs: t.n_outputs,
+        q1_diag: q1,
+        forces_n: &t.force_n,
+        stroke_velocity_mps: &t.stroke_velocity_mps,
+        n_corners: t.n_corners,
+        body_accel_mps2: &t.body_accel_mps2,
+        travel_m: &t.stroke_m,
+        tire_force_n: &t.tire_force_n,
+        static_wheel_load_n: &t.static_wheel_load_n,
+    })
+    .map_err(|e| SimError::Metrics {
+        run: t.label.clone(),
+        message: e.to_string(),
+    })
+}
+
+/// Runs every controller on one group.
+///
+/// # Errors
+/// A run fails.
+pub fn run_group(setup: &Setup, group: &Group, keep_traces: bool) -> Result<GroupResult, SimError> {
+    let road = setup
+        .roads
+        .get(&group.road)
+        .ok_or_else(|| SimError::Metrics {
+            run: group.stem(),
+            message: format!("road `{}` was not prepared", group.road),
+        })?;
+    let controllers = setup.experiment.controllers();
+    let mut traces = Vec::with_capacity(controllers.len());
+    let mut metrics = Vec::with_capacity(controllers.len());
+    for &c in &controllers {
+        let spec = RunSpec {
+            road_name: group.road.clone(),
+            road: road.clone(),
+            speed_kmh: group.speed_kmh,
+            controller: c,
+        };
+        let t = run(setup, &spec)?;
+        metrics.push((t.len(), trace_metrics(setup, &t)?));
+        if keep_traces {
+            traces.push(t);
+        }
+    }
+    let open = metrics[0].1.clone();
+    let rows = controllers
+        .iter()
+        .zip(&metrics)
+        .map(|(c, (steps, m))| {
+            SummaryRow::new(&group.road, group.speed_kmh, c.name(), *steps, m, &open)
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(GroupResult {
+        group: group.clone(),
+        rows,
+        traces,
+    })
+}
+
+/// Point file of a group in `dir`.
+#[must_use]
+pub fn point_path(dir: &Path, g: &Group) -> PathBuf {
+    dir.join("points").join(format!("{}.json", g.stem()))
+}
+
+/// Reads a group's point file if it exists and matches the experiment's controllers.
+#[must_use]
+pub fn read_point(dir: &Path, g: &Group, controllers: &[ControllerKind]) -> Option<GroupResult> {
+    let text = std::fs::read_to_string(point_path(dir, g)).ok()?;
+    let r: GroupResult = serde_json::from_str(&text).ok()?;
+    let names: Vec<&str> = r.rows.iter().map(|row| row.controller.as_str()).collect();
+    let want: Vec<&str> = controllers.iter().map(|c| c.name()).collect();
+    (r.group == *g && names == want).then_some(r)
+}
+
+/// Runs the sweep (or its shard), calling `progress(done, total)` after each group.
+///
+/// # Errors
+/// The thread pool cannot be built, or a run fails (the first failure in grid order).
+pub fn sweep(
+    setup: &Setup,
+    opts: &SweepOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Vec<GroupResult>, SimError> {
+    let groups: Vec<(usize, Group)> = plan(setup)
+        .into_iter()
+        .enumerate()
+        .filter(|(i, _)| opts.shard.is_none_or(|s| s.owns(*i)))
+        .collect();
+    let total = groups.len();
+    let done = AtomicUsize::new(0);
+    let controllers = setup.experiment.controllers();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.threads)
+        .build()
+        .map_err(|e| SimError::Output {
+            path: PathBuf::from("<thread pool>"),
+            message: e.to_string(),
+        })?;
+    let results: Vec<Result<GroupResult, SimError>> = pool.install(|| {
+        groups
+            .par_iter()
+            .map(|(_, g)| {
+                let logged = is_logged(setup, g.speed_kmh);
+                let resumed = if logged {
+                    None
+                } else {
+                    opts.resume_from
+                        .as_deref()
+                        .and_then(|d| read_point(d, g, &controllers))
+                };
+                let r = match resumed {
+                    Some(r) => r,
+                    None => {
+                        let r = run_group(setup, g, logged)?;
+                        if let Some(dir) = &opts.points_dir {
+                            let json =
+                                serde_json::to_string_pretty(&r).map_err(|e| SimError::Output {
+                                    path: point_path(dir, g),
+                                    message: e.to_string(),
+                                })?;
+                            crate::output::write_atomic(&point_path(dir, g), json.as_bytes())?;
+                        }
+                        r
+                    }
+                };
+                progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+                Ok(r)
+            })
+            .collect()
+    });
+    results.into_iter().collect()
+}
+
+/// All rows of group results, in grid order.
+#[must_use]
+pub fn rows(results: &[GroupResult]) -> Vec<SummaryRow> {
+    results
+        .iter()
+        .flat_map(|r| r.rows.iter().cloned())
+        .collect()
+}

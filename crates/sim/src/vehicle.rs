@@ -1,0 +1,180 @@
+//! The plant of an experiment: parameters, integrator and sensor model, and fresh plant
+//! instances for each run (runs never share mutable state, so sweeps parallelise freely).
+
+use crate::config::{Experiment, PlantKind};
+use crate::error::ConfigError;
+use vehicle_dyn::{
+    FullCar, FullCarParams, GRAVITY_MPS2, Integrator, Plant, QuarterCar, QuarterCarParams,
+    SensorModel,
+};
+
+/// Vehicle parameters of either model.
+#[derive(Debug, Clone, PartialEq)]
+pub enum VehicleParams {
+    /// 7-DOF full vehicle.
+    Full(FullCarParams),
+    /// Quarter car.
+    Quarter(QuarterCarParams),
+}
+
+/// A plant of either model (static dispatch in the hot loop).
+/// One plant per run, built once and stepped in place: the size difference does not
+/// matter, and boxing would add an indirection to every step.
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Clone)]
+pub enum AnyPlant {
+    /// 7-DOF full vehicle.
+    Full(FullCar),
+    /// Quarter car.
+    Quarter(QuarterCar),
+}
+
+impl AnyPlant {
+    /// The plant behind the common interface.
+    pub fn as_plant(&self) -> &dyn Plant {
+        match self {
+            AnyPlant::Full(p) => p,
+            AnyPlant::Quarter(p) => p,
+        }
+    }
+    /// The plant behind the common interface, mutable.
+    pub fn as_plant_mut(&mut self) -> &mut dyn Plant {
+        match self {
+            AnyPlant::Full(p) => p,
+            AnyPlant::Quarter(p) => p,
+        }
+    }
+}
+
+/// Everything about the vehicle that the runs of an experiment share.
+#[derive(Debug, Clone)]
+pub struct Vehicle {
+    /// Parameters as given (the passive vehicle; [`Vehicle::plant`] removes the dampers
+    /// when an MR damper takes their place).
+    pub params: VehicleParams,
+    /// Integration settings.
+    pub integrator: Integrator,
+    /// Sensor channels of the controllers (decision 6).
+    pub sensors: SensorModel,
+}
+
+impl Vehicle {
+    /// Builds the vehicle of an experiment.
+    ///
+    /// # Errors
+    /// Unknown preset, unreadable or invalid parameter file, invalid integrator settings.
+    pub fn from_experiment(e: &Experiment) -> Result<Self, ConfigError> {
+        let v = &e.vehicle;
+        let verr = |source| ConfigError::Vehicle {
+            file: e.source.clone(),
+            source: Box::new(source),
+        };
+        let params = match (v.model, &v.params_file) {
+            (PlantKind::FullCar, Some(f)) => {
+                VehicleParams::Full(FullCarParams::from_toml_file(&e.resolve(f)).map_err(verr)?)
+            }
+            (PlantKind::QuarterCar, Some(f)) => VehicleParams::Quarter(
+                QuarterCarParams::from_toml_file(&e.resolve(f)).map_err(verr)?,
+            ),
+            (PlantKind::FullCar, None) => {
+                VehicleParams::Full(match v.preset.as_deref().unwrap_or("hmmwv-modified") {
+                    "hmmwv-basic" => FullCarParams::hmmwv_basic(),
+                    _ => FullCarParams::hmmwv_modified(),
+                })
+            }
+            (PlantKind::QuarterCar, None) => VehicleParams::Quarter(
+                match v.preset.as_deref().unwrap_or("hmmwv-modified-front") {
+                    "hmmwv-modified-rear" => QuarterCarParams::hmmwv_modified_rear(),
+                    "astr-rig" => QuarterCarParams::astr_rig(),
+                    "mathworks" => QuarterCarParams::mathworks(),
+                    _ => QuarterCarParams::hmmwv_modified_front(),
+                },
+            ),
+        };
+        let integrator = Integrator::new(v.control_period_s, v.substeps).map_err(verr)?;
+        let sensors = match v.model {
+            PlantKind::FullCar => SensorModel::default(),
+            PlantKind::QuarterCar => SensorModel::quarter_car(),
+        };
+        Ok(Self {
+            params,
+            integrator,
+            sensors,
+        })
+    }
+
+    /// Number of corners (actuators).
+    #[must_use]
+    pub fn n_corners(&self) -> usize {
+        match self.params {
+            VehicleParams::Full(_) => 4,
+            VehicleParams::Quarter(_) => 1,
+        }
+    }
+
+    /// Wheelbase, m (0 for the quarter car).
+    #[must_use]
+    pub fn wheelbase_m(&self) -> f64 {
+        match &self.params {
+            VehicleParams::Full(p) => p.wheelbase_m(),
+            VehicleParams::Quarter(_) => 0.0,
+        }
+    }
+
+    /// A fresh plant at static equilibrium; `semi_active` removes the passive dampers
+    /// (an MR damper takes their place).
+    ///
+    /// # Errors
+    /// Invalid parameters (already validated, so only if they were changed by hand).
+    pub fn plant(&self, semi_active: bool) -> Result<AnyPlant, vehicle_dyn::ParamError> {
+        Ok(match &self.params {
+            VehicleParams::Full(p) => {
+                let p = if semi_active {
+                    without_dampers_full(p)
+                } else {
+                    p.clone()
+                };
+                AnyPlant::Full(FullCar::new(&p, self.integrator)?)
+            }
+            VehicleParams::Quarter(p) => {
+                let mut p = p.clone();
+                if semi_active {
+                    p.suspension.damper_compression_strut_ns_per_m = 0.0;
+                    p.suspension.damper_rebound_strut_ns_per_m = 0.0;
+                }
+                AnyPlant::Quarter(QuarterCar::new(&p, self.integrator)?)
+            }
+        })
+    }
+
+    /// Skyhook coefficient per corner, N·s/m: `2ζ√(k_w m_c)` with the wheel rate and the
+    /// corner's share of the sprung mass (from its static load), unless given.
+    #[must_use]
+    pub fn skyhook_coefficients(&self, c_sky: Option<f64>, zeta: f64) -> Vec<f64> {
+        let corner = |k: f64, m: f64| c_sky.unwrap_or(2.0 * zeta * (k * m).sqrt());
+        match &self.params {
+            VehicleParams::Full(p) => {
+                let loads = p.static_wheel_loads_n();
+                (0..4)
+                    .map(|i| {
+                        let c = if i < 2 { &p.front } else { &p.rear };
+                        let m = loads[i] / GRAVITY_MPS2 - c.unsprung_mass_kg;
+                        corner(c.suspension.wheel_rate_n_per_m(), m)
+                    })
+                    .collect()
+            }
+            VehicleParams::Quarter(p) => {
+                vec![corner(p.suspension.wheel_rate_n_per_m(), p.sprung_mass_kg)]
+            }
+        }
+    }
+}
+
+fn without_dampers_full(p: &FullCarParams) -> FullCarParams {
+    let mut p = p.clone();
+    for c in [&mut p.front, &mut p.rear] {
+        c.suspension.damper_compression_strut_ns_per_m = 0.0;
+        c.suspension.damper_rebound_strut_ns_per_m = 0.0;
+    }
+    p
+}
