@@ -42,6 +42,8 @@ pub struct IdentifiedModels {
     pub implicit: ArxModel,
     /// ARX with the road heights as measured disturbances (explicit and preview GPC).
     pub with_disturbance: ArxModel,
+    /// Bilinear model from MR coil currents (bGPC), when bGPC is run.
+    pub bilinear: Option<ArxModel>,
     /// The data they were fitted to.
     pub data: IdData,
 }
@@ -188,6 +190,7 @@ pub fn fit(e: &Experiment, data: IdData) -> Result<IdentifiedModels, SimError> {
     Ok(IdentifiedModels {
         implicit,
         with_disturbance,
+        bilinear: None,
         data,
     })
 }
@@ -286,5 +289,117 @@ pub fn read_csv(path: &Path, n_corners: usize, sensors: &[String]) -> Result<IdD
         d: Mat::from_fn(l, nc, |k, c| rows[k][nc + c]),
         y: Mat::from_fn(l, m, |k, c| rows[k][2 * nc + c]),
         output_names: sensors.to_vec(),
+    })
+}
+
+/// Samples of the bGPC identification: at least `identification.samples`, and at least four
+/// times the bilinear model's regressors (its `u ⊗ v` terms make it much larger than the
+/// linear one: 220 regressors for the full car at p = 8, `gpc.md` §5.2).
+#[must_use]
+pub fn bilinear_samples(e: &Experiment, n_corners: usize, n_sensors: usize) -> usize {
+    let (rc, m) = (n_corners, n_sensors + n_corners);
+    let regressors = rc + (rc + m + rc * n_corners) * e.gpc.order;
+    e.identification.samples.max(4 * regressors)
+}
+
+/// The bGPC identification experiment: the semi-active vehicle (MR dampers instead of the
+/// passive dampers) on the identification road, each coil commanded a random current level
+/// uniform over the damper's range and held over each sample (amplitude-varying, so the
+/// `u ⊗ v` products are not collinear with `u` and `y`, `gpc.md` §5.2). Outputs: the
+/// sensors, then the stroke velocity of each corner (the coupling outputs).
+///
+/// # Errors
+/// The plant fails to step.
+pub fn simulate_bilinear(
+    e: &Experiment,
+    vehicle: &Vehicle,
+    road: &Road,
+) -> Result<IdData, SimError> {
+    use rand::Rng;
+    use vehicle_dyn::ForceElement;
+    let id = &e.identification;
+    let nc = vehicle.n_corners();
+    let ns = vehicle.sensors.len();
+    let l = bilinear_samples(e, nc, ns);
+    let mut plant = vehicle.plant(true).map_err(|source| ConfigError::Vehicle {
+        file: e.source.clone(),
+        source: Box::new(source),
+    })?;
+    let inputs = WheelInputs::new(road.clone(), id.speed_kmh / 3.6, vehicle.wheelbase_m());
+    let mut rng = ChaCha8Rng::seed_from_u64(id.seed ^ 0xb11_1ea7);
+    let mut elements: Vec<crate::mr_element::MrElement> = (0..nc)
+        .map(|_| crate::mr_element::MrElement::hmmwv(0.0))
+        .collect();
+    let (lo, hi) = mr_damper::DamperModel::current_limits(elements[0].damper());
+    let mut u = Mat::zeros(l, nc);
+    let mut y = Mat::zeros(l, ns + nc);
+    let mut d = Mat::zeros(l, nc);
+    let mut out = vec![0.0; ns];
+    let zero = [0.0; 4];
+    let p = plant.as_plant_mut();
+    for k in 0..l {
+        for (c, el) in elements.iter_mut().enumerate() {
+            let i: f64 = rng.random_range(lo..=hi);
+            el.set_current(i);
+            u[(k, c)] = i;
+        }
+        let mut slots: [Option<&mut dyn ForceElement>; 4] = [None, None, None, None];
+        for (s, el) in slots.iter_mut().zip(elements.iter_mut()) {
+            *s = Some(el);
+        }
+        p.step(&inputs, &zero[..nc], &mut slots[..nc])
+            .map_err(|source| SimError::Step {
+                run: "bGPC identification experiment".into(),
+                time_s: p.time_s(),
+                source,
+            })?;
+        vehicle.sensors.measure(&*p, &mut out)?;
+        let z = inputs.heights_m(p.time_s());
+        for j in 0..ns {
+            y[(k, j)] = out[j];
+        }
+        for c in 0..nc {
+            y[(k, ns + c)] = p.stroke_velocity_mps(c).unwrap_or(0.0);
+            d[(k, c)] = z[c];
+        }
+    }
+    let mut names: Vec<String> = vehicle
+        .sensors
+        .channels
+        .iter()
+        .map(|c| c.name.clone())
+        .collect();
+    names.extend(self::names("stroke_velocity_mps", nc));
+    Ok(IdData {
+        u,
+        y,
+        d,
+        output_names: names,
+    })
+}
+
+/// Fits the bilinear model (coupling outputs: the stroke velocities, the last `n_corners`
+/// outputs) to bGPC identification data.
+///
+/// # Errors
+/// The fit fails.
+pub fn fit_bilinear(e: &Experiment, data: &IdData) -> Result<ArxModel, SimError> {
+    let (m, rc) = (data.y.ncols(), data.u.ncols());
+    let coupling: Vec<usize> = (m - rc..m).collect();
+    identify(
+        &ArxSpec::new(e.gpc.order, m, rc).bilinear(coupling),
+        &[IdExperiment::new(data.u.as_ref(), data.y.as_ref())],
+    )
+    .and_then(|model| {
+        model.with_metadata(ModelMetadata {
+            output_names: data.output_names.clone(),
+            control_names: names("current_a", rc),
+            disturbance_names: vec![],
+            sample_time_s: Some(e.vehicle.control_period_s),
+        })
+    })
+    .map_err(|source| SimError::Identification {
+        what: "bilinear model (MR currents)".into(),
+        source,
     })
 }

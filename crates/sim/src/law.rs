@@ -5,8 +5,8 @@ use crate::error::SimError;
 use crate::identification::IdentifiedModels;
 use gpc_core::ArxModel;
 use gpc_core::control::{
-    ConstrainedGpc, ConstraintSettings, GpcController, GpcGains, GpcSettings, Horizons, Passivity,
-    PassivityMode, Variant, Weight,
+    BilinearGpc, BilinearSettings, ConstrainedGpc, ConstraintSettings, GpcController, GpcGains,
+    GpcSettings, Horizons, Passivity, PassivityMode, Variant, Weight,
 };
 
 /// A designed controller, ready to be instantiated for a run.
@@ -20,6 +20,8 @@ pub enum Design {
     Gpc(Box<GpcController>),
     /// Constrained preview GPC.
     Constrained(Box<GpcGains>, Box<ConstraintSettings>),
+    /// Bilinear GPC commanding MR coil currents.
+    Bilinear(Box<BilinearGpc>),
 }
 
 /// A controller running in one run.
@@ -33,7 +35,15 @@ pub enum Law {
     Gpc(Box<GpcController>),
     /// Constrained GPC.
     Constrained(Box<ConstrainedGpc>),
+    /// Bilinear GPC (outputs: sensors then stroke velocities; command: coil currents, A).
+    Bilinear(Box<BilinearGpc>),
 }
+
+/// bGPC's default current weight R1, per A² (when `[controller.bgpc] r1` is not given):
+/// the report's 1e-7 per N² would make a coil current of 1 A free, and the law would bang
+/// between the current limits. With Q1 = diag(50, 10, 1) on (g, deg, deg), a weight of
+/// 1e-2 charges a full 1.5 A swing like a 0.02 g vertical acceleration.
+pub const BGPC_DEFAULT_R1: f64 = 1e-2;
 
 /// The GPC settings of a `[gpc]` section for a variant.
 #[must_use]
@@ -113,13 +123,29 @@ pub fn design<'a>(
             Design::Constrained(Box::new(g), Box::new(s))
         }
         ControllerKind::Bgpc => {
-            return Err(SimError::Control {
-                controller: c.name().into(),
-                source: gpc_core::ControlError::InvalidSettings {
-                    field: "controller",
-                    reason: "bgpc is designed by crate::bilinear".into(),
+            let model = need(models)?
+                .bilinear
+                .as_ref()
+                .ok_or_else(|| SimError::Metrics {
+                    run: c.name().into(),
+                    message: "no bilinear model was identified".into(),
+                })?;
+            let mut g = e.gpc_for(c);
+            if e.controller.get(c.name()).and_then(|o| o.r1).is_none() {
+                g.r1 = BGPC_DEFAULT_R1;
+            }
+            // Stroke velocities are coupling outputs, not objectives: weight 0.
+            g.q1.extend(std::iter::repeat_n(0.0, model.n_controls()));
+            let settings = BilinearSettings {
+                gpc: gpc_settings(&g, Variant::Implicit),
+                ..BilinearSettings::default()
+            };
+            Design::Bilinear(Box::new(BilinearGpc::new(model, settings).map_err(
+                |source| SimError::Control {
+                    controller: c.name().into(),
+                    source,
                 },
-            });
+            )?))
         }
     })
 }
@@ -137,6 +163,11 @@ impl Design {
                 let mut g = g.clone();
                 g.reset();
                 Law::Gpc(g)
+            }
+            Design::Bilinear(b) => {
+                let mut b = b.clone();
+                b.reset();
+                Law::Bilinear(b)
             }
             Design::Constrained(g, s) => Law::Constrained(Box::new(
                 ConstrainedGpc::new((**g).clone(), (**s).clone()).map_err(|source| {

@@ -73,6 +73,15 @@ impl MrElement {
         !matches!(self.command, CoilCommand::PowerLoss)
     }
 
+    /// The current set-point in force, A (0 after a power loss).
+    #[must_use]
+    pub fn commanded_current_a(&self) -> f64 {
+        match self.command {
+            CoilCommand::CurrentSetPoint(i) => i,
+            _ => 0.0,
+        }
+    }
+
     /// The coil current now flowing, A.
     #[must_use]
     pub fn current_a(&self) -> f64 {

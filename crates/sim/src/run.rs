@@ -69,7 +69,8 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
     let dt = vehicle.integrator.control_period_s();
     let speed = spec.speed_kmh / 3.6;
     let n = (e.sweep.run_length_m / (speed * dt)).ceil() as usize;
-    let semi_active = e.actuator.kind == ActuatorKind::MrDamper;
+    let bilinear = spec.controller == ControllerKind::Bgpc;
+    let semi_active = e.actuator.kind == ActuatorKind::MrDamper || bilinear;
     let mut plant = vehicle.plant(semi_active).map_err(|source| {
         SimError::Config(crate::error::ConfigError::Vehicle {
             file: e.source.clone(),
@@ -98,6 +99,8 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
     let mut d_prev = vec![0.0; nc];
     let mut preview = vec![0.0; hd * nc];
     let mut wanted = vec![0.0; nc];
+    // bGPC outputs: the sensors, then the stroke velocities (its coupling outputs).
+    let mut y_bilinear = vec![0.0; m + nc];
     let mut force = vec![0.0; nc];
     let mut v_stroke = vec![0.0; nc];
     let limit = e.actuator.force_limit_n;
@@ -161,6 +164,16 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
                     })?;
                 wanted.copy_from_slice(u);
             }
+            Law::Bilinear(b) => {
+                y_bilinear[..m].copy_from_slice(&y_meas);
+                y_bilinear[m..].copy_from_slice(&v_stroke);
+                let i = b.step(&y_bilinear).map_err(|source| SimError::Control {
+                    controller: label.clone(),
+                    source,
+                })?;
+                // The command is a current (A), not a force.
+                wanted.copy_from_slice(i);
+            }
             Law::Constrained(g) => {
                 let u = g
                     .step(&y_meas, &d_prev, &preview, &v_stroke)
@@ -182,6 +195,9 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
                 if matches!(law, Law::Passive) {
                     elements[c].set_current(e.mr_damper.passive_current_a);
                     force[c] = 0.0;
+                } else if bilinear {
+                    elements[c].set_current(wanted[c]);
+                    force[c] = elements[c].commanded_current_a();
                 } else {
                     let (i, aimed) = elements[c].current_for(x, v_stroke[c], wanted[c]);
                     elements[c].set_current(i);
@@ -198,6 +214,7 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
         match &mut law {
             Law::Gpc(g) => g.set_applied(&force),
             Law::Constrained(g) => g.set_applied(&force),
+            Law::Bilinear(b) => b.set_applied(&force),
             _ => Ok(()),
         }
         .map_err(|source| SimError::Control {
@@ -239,7 +256,8 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
         *rec.roll_rad = p.quantity(Quantity::Roll).unwrap_or(0.0);
         *rec.heave_m = p.quantity(Quantity::Heave).unwrap_or(0.0);
         for c in 0..nc {
-            rec.wanted_n[c] = wanted[c];
+            // bGPC asks for a current; its wanted force is not defined.
+            rec.wanted_n[c] = if bilinear { f64::NAN } else { wanted[c] };
             rec.force_n[c] = if semi_active {
                 p.quantity(Quantity::ElementForce(c)).unwrap_or(0.0)
             } else {

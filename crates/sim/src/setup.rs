@@ -42,6 +42,7 @@ fn id_key(e: &Experiment) -> String {
         "order": e.gpc.order,
         "roads": e.road,
         "base": e.base_dir,
+        "bgpc": e.controllers().contains(&ControllerKind::Bgpc),
     })
     .to_string()
 }
@@ -69,10 +70,14 @@ impl Setup {
             None
         };
         let fits = models.as_ref().map_or_else(Vec::new, |m| {
-            vec![
+            let mut v = vec![
                 FitSummary::of("implicit", &m.implicit),
                 FitSummary::of("with-road", &m.with_disturbance),
-            ]
+            ];
+            if let Some(b) = &m.bilinear {
+                v.push(FitSummary::of("bilinear", b));
+            }
+            v
         });
         let sky = vehicle.skyhook_coefficients(e.skyhook.c_sky_ns_per_m, e.skyhook.damping_ratio);
         let passivity = Some(law::mr_passivity(&mr_damper::presets::hmmwv_bidirectional()));
@@ -128,7 +133,16 @@ fn identify_cached(e: &Experiment, vehicle: &Vehicle) -> Result<Arc<IdentifiedMo
         let road = roads::build(e, &id.road, needed)?;
         identification::simulate(e, vehicle, &road)?
     };
-    let models = Arc::new(identification::fit(e, data)?);
+    let mut models = identification::fit(e, data)?;
+    if e.controllers().contains(&ControllerKind::Bgpc) {
+        let dt = e.vehicle.control_period_s;
+        let l = identification::bilinear_samples(e, vehicle.n_corners(), vehicle.sensors.len());
+        let needed = id.speed_kmh / 3.6 * dt * l as f64 + vehicle.wheelbase_m();
+        let road = roads::build(e, &id.road, needed)?;
+        let data = identification::simulate_bilinear(e, vehicle, &road)?;
+        models.bilinear = Some(identification::fit_bilinear(e, &data)?);
+    }
+    let models = Arc::new(models);
     if let Ok(mut c) = cache().lock() {
         c.insert(key, Arc::clone(&models));
     }
