@@ -269,11 +269,11 @@ pub struct IdentificationSection {
     pub samples: usize,
     /// Standard deviation of the band-limited white-noise force on each actuator, N.
     ///
-    /// Default 4000 N: on the modified HMMWV driving the Perryman 3 surrogate at 40 km/h
+    /// Default 8000 N: on the modified HMMWV driving the Perryman 3 surrogate at 40 km/h
     /// this makes the actuator-driven share of the body response about the size of the
     /// road-driven share (decision 11), so neither the road (unmeasured in the implicit
     /// variant) swamps the actuator's effect nor does the excitation drive the suspension
-    /// into its bump stops. `tests/sim_identification.rs` checks the ratio.
+    /// into its bump stops. `crates/sim/tests/identification.rs` checks it (body acceleration 1.4×, pitch 0.64× the road-driven RMS).
     pub amplitude_n: f64,
     /// Seed of the excitation (default 11).
     pub seed: u64,
@@ -289,7 +289,7 @@ impl Default for IdentificationSection {
             road: "perryman3".into(),
             speed_kmh: 40.0,
             samples: 400,
-            amplitude_n: 4000.0,
+            amplitude_n: 8000.0,
             seed: 11,
             data_file: None,
         }
