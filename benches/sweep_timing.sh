@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Wall-clock timing of the sweeps of issue 6 (targets: default sweep ≤ 3 s, full report
+# grid ≤ 60 s on the 2-core machine). Builds the release binary, then times each sweep
+# with hyperfine when it is installed (else `date`), identification included.
+# Usage: benches/sweep_timing.sh
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+cargo build --release -q -p ridectl-cli
+bin="$PWD/target/release/ridectl"
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+cat > "$work/grid.toml" <<'TOML'
+# The full report grid: 3 roads × 5 controllers × 80 speeds, 7-DOF modified HMMWV.
+[sweep]
+roads = ["sine", "perryman3", "curb"]
+speeds_kmh = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80]
+controllers = ["passive", "gpc-implicit", "gpc-explicit", "gpc-preview", "gpc-constrained"]
+log_speeds_kmh = [50]
+TOML
+run() {
+  local name="$1"; shift
+  if command -v hyperfine >/dev/null; then
+    hyperfine --warmup 1 --runs 3 -N --export-json "$work/$name.json" "$* -q" >/dev/null
+    python3 -c "import json,sys; r=json.load(open('$work/$name.json'))['results'][0]; print(f'$name: mean {r[\"mean\"]:.3f} s, min {r[\"min\"]:.3f} s over {len(r[\"times\"])} runs')"
+  else
+    local t0 t1; t0=$(date +%s.%N); "$@" -q >/dev/null; t1=$(date +%s.%N)
+    python3 -c "print(f'$name: {float($t1)-float($t0):.3f} s (one run)')"
+  fi
+}
+run "default sweep (Sine, 4 controllers, 16 speeds)" "$bin" sweep -o "$work/default"
+run "full report grid (3 roads x 5 controllers x 80 speeds)" "$bin" sweep -c "$work/grid.toml" -o "$work/grid"
+wc -l < "$work/grid/summary.csv" | awk '{print "grid rows:", $1 - 1}'
