@@ -1,0 +1,104 @@
+//! `ridectl.sweep`: the closed-loop speed sweep of `crates/sim`, summary as numpy arrays.
+
+use crate::errors::{Kind, error};
+use numpy::IntoPyArray;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use sim::config::{ControllerKind, Experiment};
+use sim::summary::CSV_COLUMNS;
+use std::path::PathBuf;
+
+fn sim_err(e: impl std::fmt::Display) -> PyErr {
+    error(Kind::Simulation, e.to_string())
+}
+
+/// Runs a speed sweep (the CLI's `ridectl sweep`) and returns its summary: a dict from
+/// every `summary.csv` column to a numpy float64 array (road and controller as lists of
+/// str; an empty effectiveness, the open loop's, as NaN). With `out`, also writes every
+/// file `ridectl sweep --out` writes (summary, MCAP log, plots) there.
+#[pyfunction]
+#[pyo3(signature = (config=None, *, out=None, speeds_kmh=None, roads=None, controllers=None, log_speeds_kmh=None, threads=0))]
+#[allow(clippy::too_many_arguments)]
+fn sweep<'py>(
+    py: Python<'py>,
+    config: Option<PathBuf>,
+    out: Option<PathBuf>,
+    speeds_kmh: Option<Vec<f64>>,
+    roads: Option<Vec<String>>,
+    controllers: Option<Vec<String>>,
+    log_speeds_kmh: Option<Vec<f64>>,
+    threads: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    let mut e = match &config {
+        Some(p) => Experiment::from_path(p).map_err(sim_err)?,
+        None => Experiment::embedded_default(),
+    };
+    if let Some(s) = speeds_kmh {
+        e.sweep.speeds_kmh = s;
+    }
+    if let Some(r) = roads {
+        e.sweep.roads = r;
+    }
+    if let Some(c) = controllers {
+        e.sweep.controllers = c
+            .iter()
+            .map(|n| {
+                ControllerKind::from_name(n)
+                    .ok_or_else(|| sim_err(format!("controllers: unknown controller `{n}`")))
+            })
+            .collect::<PyResult<_>>()?;
+    }
+    if let Some(l) = log_speeds_kmh {
+        e.sweep.log_speeds_kmh = l;
+    }
+    e.validate().map_err(sim_err)?;
+    let rows = py
+        .detach(|| -> Result<Vec<sim::summary::SummaryRow>, sim::SimError> {
+            let setup = sim::Setup::new(e)?;
+            let opts = sim::sweep::SweepOptions {
+                threads,
+                points_dir: out.clone(),
+                ..Default::default()
+            };
+            let results = sim::sweep::sweep(&setup, &opts, &|_, _| {})?;
+            if let Some(dir) = &out {
+                sim::report::write_all(&setup, &results, dir)?;
+            }
+            Ok(sim::sweep::rows(&results))
+        })
+        .map_err(sim_err)?;
+    let d = PyDict::new(py);
+    for (k, name) in CSV_COLUMNS.iter().enumerate() {
+        match *name {
+            "road" => d.set_item(
+                name,
+                rows.iter().map(|r| r.road.clone()).collect::<Vec<_>>(),
+            )?,
+            "controller" => d.set_item(
+                name,
+                rows.iter()
+                    .map(|r| r.controller.clone())
+                    .collect::<Vec<_>>(),
+            )?,
+            _ => {
+                let v: Vec<f64> = rows
+                    .iter()
+                    .map(|r| {
+                        let cell = &r.csv_cells()[k];
+                        if cell.is_empty() {
+                            f64::NAN
+                        } else {
+                            cell.parse().unwrap_or(f64::NAN)
+                        }
+                    })
+                    .collect();
+                d.set_item(name, v.into_pyarray(py))?;
+            }
+        }
+    }
+    Ok(d)
+}
+
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(sweep, m)?)
+}

@@ -1,0 +1,58 @@
+"""ridectl.sweep equals the CLI sweep's summary.csv, value for value (issue 7)."""
+
+from __future__ import annotations
+
+import csv
+import math
+import subprocess
+
+import numpy as np
+import pytest
+
+import ridectl
+from test_mcap import ridectl_bin
+
+EXPERIMENT = """
+[sweep]
+roads = ["sine", "curb"]
+speeds_kmh = [20, 50]
+controllers = ["gpc-implicit", "gpc-preview"]
+log_speeds_kmh = []
+"""
+
+
+def test_python_sweep_equals_cli_summary(tmp_path):
+    (tmp_path / "exp.toml").write_text(EXPERIMENT)
+    subprocess.run([ridectl_bin(), "sweep", "-c", "exp.toml", "-o", "cli", "-q"], cwd=tmp_path,
+                   check=True, capture_output=True)
+    with open(tmp_path / "cli" / "summary.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    s = ridectl.sweep(tmp_path / "exp.toml", out=tmp_path / "py", threads=2)
+    assert len(rows) == 12 and len(s["road"]) == 12
+    for i, r in enumerate(rows):
+        assert s["road"][i] == r["road"] and s["controller"][i] == r["controller"]
+        for key, col in s.items():
+            if key in ("road", "controller"):
+                continue
+            want = float(r[key]) if r[key] else math.nan
+            got = float(col[i])
+            assert (got == want) or (math.isnan(got) and math.isnan(want)), (key, i, got, want)
+    # The files it writes are the CLI's, byte for byte.
+    assert (tmp_path / "py" / "summary.csv").read_bytes() == (tmp_path / "cli" / "summary.csv").read_bytes()
+    assert isinstance(s["j_y_hat"], np.ndarray) and s["j_y_hat"].dtype == np.float64
+
+
+def test_sweep_overrides_and_errors(tmp_path):
+    s = ridectl.sweep(speeds_kmh=[50], controllers=["gpc-preview"])
+    assert list(s["controller"]) == ["passive", "gpc-preview"]
+    assert s["j_y_hat"][0] == 1.0 and s["j_y_hat"][1] < 1.0
+    with pytest.raises(ridectl.SimulationError, match=r"sweep.speeds_kmh\[0\]"):
+        ridectl.sweep(speeds_kmh=[-1.0])
+    with pytest.raises(ridectl.SimulationError, match="unknown controller"):
+        ridectl.sweep(controllers=["pid"])
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[sweep]\nspeed = 1\n")
+    with pytest.raises(ridectl.SimulationError, match="unknown field"):
+        ridectl.sweep(bad)
+    with pytest.raises(ValueError):
+        ridectl.sweep(tmp_path / "missing.toml")
