@@ -230,7 +230,7 @@ pub fn merge(a: &MergeArgs, w: &mut dyn Write) -> Result<(), CliError> {
             .find_map(|d| sim::sweep::read_point(d, &g, &controllers));
         let r = match (found, logged) {
             // Logged groups are re-run for their time histories (deterministic, so equal).
-            (Some(_), true) | (None, true) => sim::sweep::run_group(&setup, &g, true)?,
+            (_, true) => sim::sweep::run_group(&setup, &g, true)?,
             (Some(r), false) => r,
             (None, false) => {
                 return Err(CliError::InvalidOption(format!(

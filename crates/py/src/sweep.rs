@@ -67,6 +67,11 @@ fn sweep<'py>(
             Ok(sim::sweep::rows(&results))
         })
         .map_err(sim_err)?;
+    // Each row's cells once (their round-trip float text is what summary.csv holds).
+    let cells: Vec<Vec<String>> = rows
+        .iter()
+        .map(sim::summary::SummaryRow::csv_cells)
+        .collect();
     let d = PyDict::new(py);
     for (k, name) in CSV_COLUMNS.iter().enumerate() {
         match *name {
@@ -81,10 +86,10 @@ fn sweep<'py>(
                     .collect::<Vec<_>>(),
             )?,
             _ => {
-                let v: Vec<f64> = rows
+                let v: Vec<f64> = cells
                     .iter()
-                    .map(|r| {
-                        let cell = &r.csv_cells()[k];
+                    .map(|row| {
+                        let cell = &row[k];
                         if cell.is_empty() {
                             f64::NAN
                         } else {

@@ -223,21 +223,12 @@ impl PyRoad {
         fade_in_m: Option<f64>,
         waviness: Option<f64>,
     ) -> PyResult<Self> {
-        let class = match cls.trim().to_uppercase().as_str() {
-            "A" => RoadClass::A,
-            "B" => RoadClass::B,
-            "C" => RoadClass::C,
-            "D" => RoadClass::D,
-            "E" => RoadClass::E,
-            "F" => RoadClass::F,
-            "G" => RoadClass::G,
-            "H" => RoadClass::H,
-            other => {
-                return Err(rerr(format!(
-                    "cls must be an ISO 8608 class \"A\" … \"H\", got {other:?}"
-                )));
-            }
-        };
+        let class = RoadClass::from_letter(cls).ok_or_else(|| {
+            rerr(format!(
+                "cls must be an ISO 8608 class \"A\" … \"H\", got {:?}",
+                cls.trim()
+            ))
+        })?;
         let mut p = Iso8608Params::class(class, length_m, seed);
         p.dx_m = dx_m.unwrap_or(p.dx_m);
         p.n_min_cycles_per_m = n_min_cycles_per_m.unwrap_or(p.n_min_cycles_per_m);

@@ -195,8 +195,7 @@ impl Design {
 /// controllable force (Bingham-type, `gpc.md` §6).
 #[must_use]
 pub fn mr_passivity(damper: &mr_damper::BidirectionalPmDamper) -> Passivity {
-    let (lo, hi) = damper.yield_force_range_n();
-    let _ = lo;
+    let (_, hi) = damper.yield_force_range_n();
     let c_off = (damper.viscous_force_n(1.0)).abs();
     Passivity {
         c_off,

@@ -11,25 +11,12 @@ use std::path::Path;
 /// # Errors
 /// The directory cannot be created or the file cannot be written or renamed.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SimError> {
-    let err = |e: std::io::Error| SimError::Output {
-        path: path.to_owned(),
-        message: e.to_string(),
-    };
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    std::fs::create_dir_all(dir).map_err(err)?;
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".ridectl-")
-        .suffix(".part")
-        .tempfile_in(dir)
-        .map_err(err)?;
-    tmp.write_all(bytes).map_err(err)?;
-    publish_mode(tmp.as_file()).map_err(err)?;
-    tmp.as_file().sync_all().map_err(err)?;
-    tmp.persist(path).map_err(|e| err(e.error))?;
-    Ok(())
+    write_atomic_with(path, |f| {
+        f.write_all(bytes).map_err(|e| SimError::Output {
+            path: path.to_owned(),
+            message: e.to_string(),
+        })
+    })
 }
 
 /// Creates `path` atomically by letting `write` fill a temporary file in the same

@@ -66,17 +66,7 @@ impl Road {
 /// ISO 8608 class from its letter (case-insensitive).
 #[must_use]
 pub fn parse_class(s: &str) -> Option<RoadClass> {
-    Some(match s.to_ascii_uppercase().as_str() {
-        "A" => RoadClass::A,
-        "B" => RoadClass::B,
-        "C" => RoadClass::C,
-        "D" => RoadClass::D,
-        "E" => RoadClass::E,
-        "F" => RoadClass::F,
-        "G" => RoadClass::G,
-        "H" => RoadClass::H,
-        _ => return None,
-    })
+    RoadClass::from_letter(s)
 }
 
 /// A built-in road by name (`sine`, `curb`, `perryman3`, `flat`).
@@ -135,15 +125,13 @@ pub fn build(e: &Experiment, name: &str, needed_m: f64) -> Result<Road, ConfigEr
     if let Some(len) = road.length_m()
         && len < needed_m
     {
-        {
-            return Err(ConfigError::Invalid {
-                file: e.source.clone(),
-                field: format!("road `{name}`"),
-                reason: format!(
-                    "the profile is {len:.1} m long but the runs need {needed_m:.1} m (run length plus wheelbase and preview)"
-                ),
-            });
-        }
+        return Err(ConfigError::Invalid {
+            file: e.source.clone(),
+            field: format!("road `{name}`"),
+            reason: format!(
+                "the profile is {len:.1} m long but the runs need {needed_m:.1} m (run length plus wheelbase and preview)"
+            ),
+        });
     }
     Ok(road)
 }

@@ -111,6 +111,8 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
 
     let mut trace = Trace::new(&label, dt, n, m, nc);
     let p = plant.as_plant_mut();
+    // Road heights under the tires at t_k (carried over from the end of the previous step).
+    let mut z_now = inputs.heights_m(p.time_s());
     for k in 0..n {
         let t = p.time_s();
         // Measurements at t_k (the controller's y(k−1), d(k−1)).
@@ -134,7 +136,6 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
             let bias = se.bias.get(j).copied().unwrap_or(0.0);
             y_meas[j] = base + noise + bias;
         }
-        let z_now = inputs.heights_m(t);
         for c in 0..nc {
             d_prev[c] = z_now[c] + road_noise(&mut rng, se.road_noise_std_m);
             v_stroke[c] = p.stroke_velocity_mps(c).unwrap_or(0.0);
@@ -228,7 +229,7 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
             for (s, el) in slots.iter_mut().zip(elements.iter_mut()) {
                 *s = Some(el);
             }
-            p.step(&inputs, &zero4()[..nc], &mut slots[..nc])
+            p.step(&inputs, &[0.0; 4][..nc], &mut slots[..nc])
         } else {
             p.step(&inputs, &force, &mut [])
         };
@@ -249,6 +250,7 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
             });
         }
         let z_end = inputs.heights_m(p.time_s());
+        z_now = z_end;
         let rec = trace.push_step(p.time_s());
         rec.outputs.copy_from_slice(&y_true);
         *rec.body_accel_mps2 = accel;
@@ -279,11 +281,6 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
 #[inline]
 fn gpc_d(rd: usize, d: &[f64]) -> &[f64] {
     &d[..rd.min(d.len())]
-}
-
-#[inline]
-fn zero4() -> [f64; 4] {
-    [0.0; 4]
 }
 
 #[inline]

@@ -41,6 +41,34 @@ impl RoadClass {
     pub fn gd_n0_m3(self) -> f64 {
         16e-6 * 4f64.powi(self as i32)
     }
+
+    /// The class named by its letter, `"A"` … `"H"` (case-insensitive, surrounding
+    /// whitespace ignored).
+    ///
+    /// ```
+    /// use vehicle_dyn::road::RoadClass;
+    /// assert_eq!(RoadClass::from_letter(" e"), Some(RoadClass::E));
+    /// assert_eq!(RoadClass::from_letter("Z"), None);
+    /// ```
+    pub fn from_letter(s: &str) -> Option<Self> {
+        const ALL: [RoadClass; 8] = [
+            RoadClass::A,
+            RoadClass::B,
+            RoadClass::C,
+            RoadClass::D,
+            RoadClass::E,
+            RoadClass::F,
+            RoadClass::G,
+            RoadClass::H,
+        ];
+        match s.trim().as_bytes() {
+            [c] if c.is_ascii_alphabetic() => {
+                let k = c.to_ascii_uppercase().checked_sub(b'A')?;
+                ALL.get(usize::from(k)).copied()
+            }
+            _ => None,
+        }
+    }
 }
 
 /// Settings of an ISO 8608 two-track road.
