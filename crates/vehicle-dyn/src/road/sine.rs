@@ -49,4 +49,16 @@ impl RoadProfile for SineRoad {
             self.amplitude_m * k * (k * (x_m - self.lead_in_m)).cos()
         }
     }
+    /// One `sin_cos` instead of a `sin` and a `cos`: the road is evaluated at every tire
+    /// and RK4 stage, and the two libm calls were a third of a sweep's time.
+    #[inline]
+    fn height_and_slope(&self, _track: Track, x_m: f64) -> (f64, f64) {
+        if x_m < self.lead_in_m {
+            (0.0, 0.0)
+        } else {
+            let k = 2.0 * PI / self.wavelength_m;
+            let (s, c) = (k * (x_m - self.lead_in_m)).sin_cos();
+            (self.amplitude_m * s, self.amplitude_m * k * c)
+        }
+    }
 }
