@@ -26,6 +26,7 @@ pub mod presets;
 pub mod report;
 pub mod roads;
 pub mod run;
+pub mod sensing;
 pub mod setup;
 pub mod summary;
 pub mod sweep;

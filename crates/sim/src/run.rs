@@ -10,11 +10,9 @@ use crate::error::SimError;
 use crate::law::Law;
 use crate::mr_element::MrElement;
 use crate::roads::Road;
+use crate::sensing::Measurement;
 use crate::setup::Setup;
 use crate::trace::Trace;
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
-use rand_distr::{Distribution, StandardNormal};
 use vehicle_dyn::road::WheelInputs;
 use vehicle_dyn::{ForceElement, Quantity};
 
@@ -89,11 +87,7 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
         Vec::new()
     };
 
-    let se = &e.sensors;
-    let mut rng = ChaCha8Rng::seed_from_u64(se.seed ^ stable_hash(&label));
-    let latency = se.latency_steps;
-    // Ring of past measurements for the latency (latency + 1 slots of m values).
-    let mut y_ring = vec![0.0; (latency + 1) * m];
+    let mut sensing = Measurement::new(&e.sensors, m, e.sensors.seed ^ stable_hash(&label));
     let mut y_true = vec![0.0; m];
     let mut y_meas = vec![0.0; m];
     let mut d_prev = vec![0.0; nc];
@@ -117,33 +111,15 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
         let t = p.time_s();
         // Measurements at t_k (the controller's y(k−1), d(k−1)).
         vehicle.sensors.measure(&*p, &mut y_true)?;
-        let slot = k % (latency + 1);
-        y_ring[slot * m..(slot + 1) * m].copy_from_slice(&y_true);
-        let old = (k + 1) % (latency + 1);
-        let delayed = if k >= latency {
-            &y_ring[old * m..(old + 1) * m]
-        } else {
-            &y_ring[..0]
-        };
-        for j in 0..m {
-            let base = delayed.get(j).copied().unwrap_or(0.0);
-            let noise = if se.noise_std.is_empty() {
-                0.0
-            } else {
-                let z: f64 = StandardNormal.sample(&mut rng);
-                se.noise_std[j] * z
-            };
-            let bias = se.bias.get(j).copied().unwrap_or(0.0);
-            y_meas[j] = base + noise + bias;
-        }
+        sensing.outputs(&y_true, &mut y_meas);
         for c in 0..nc {
-            d_prev[c] = z_now[c] + road_noise(&mut rng, se.road_noise_std_m);
+            d_prev[c] = sensing.road(z_now[c]);
             v_stroke[c] = p.stroke_velocity_mps(c).unwrap_or(0.0);
         }
         for j in 0..hd {
             let z = inputs.heights_m(t + (j + 1) as f64 * dt);
             for c in 0..nc {
-                preview[j * nc + c] = z[c] + road_noise(&mut rng, se.road_noise_std_m);
+                preview[j * nc + c] = sensing.road(z[c]);
             }
         }
 
@@ -281,14 +257,4 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
 #[inline]
 fn gpc_d(rd: usize, d: &[f64]) -> &[f64] {
     &d[..rd.min(d.len())]
-}
-
-#[inline]
-fn road_noise(rng: &mut ChaCha8Rng, std_m: f64) -> f64 {
-    if std_m > 0.0 {
-        let z: f64 = StandardNormal.sample(rng);
-        std_m * z
-    } else {
-        0.0
-    }
 }
