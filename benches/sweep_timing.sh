@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Wall-clock timing of the sweeps of issue 6 (targets: default sweep ≤ 3 s, full report
 # grid ≤ 60 s on the 2-core machine). Builds the release binary, then times each sweep
-# with hyperfine when it is installed (else `date`), identification included.
-# Usage: benches/sweep_timing.sh
+# RUNS times (default 5), identification included, and prints the medians.
+# Usage: [RUNS=5] benches/sweep_timing.sh
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 cargo build --release -q -p ridectl-cli
@@ -17,16 +17,20 @@ speeds_kmh = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19,
 controllers = ["passive", "gpc-implicit", "gpc-explicit", "gpc-preview", "gpc-constrained"]
 log_speeds_kmh = [50]
 TOML
+# Median wall time of RUNS runs (default 5) of a command, identification included.
 run() {
   local name="$1"; shift
-  if command -v hyperfine >/dev/null; then
-    hyperfine --warmup 1 --runs 3 -N --export-json "$work/$name.json" "$* -q" >/dev/null
-    python3 -c "import json,sys; r=json.load(open('$work/$name.json'))['results'][0]; print(f'$name: mean {r[\"mean\"]:.3f} s, min {r[\"min\"]:.3f} s over {len(r[\"times\"])} runs')"
-  else
-    local t0 t1; t0=$(date +%s.%N); "$@" -q >/dev/null; t1=$(date +%s.%N)
-    python3 -c "print(f'$name: {float($t1)-float($t0):.3f} s (one run)')"
-  fi
+  python3 - "$name" "${RUNS:-5}" "$@" <<'PY'
+import statistics, subprocess, sys, time
+name, runs, cmd = sys.argv[1], int(sys.argv[2]), sys.argv[3:] + ["-q"]
+times = []
+for _ in range(runs):
+    t0 = time.perf_counter()
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+    times.append(time.perf_counter() - t0)
+print(f"{name}: median {statistics.median(times):.3f} s (min {min(times):.3f}, max {max(times):.3f}, {runs} runs)")
+PY
 }
 run "default sweep (Sine, 4 controllers, 16 speeds)" "$bin" sweep -o "$work/default"
-run "full report grid (3 roads x 5 controllers x 80 speeds)" "$bin" sweep -c "$work/grid.toml" -o "$work/grid"
+RUNS="${GRID_RUNS:-3}" run "full report grid (3 roads x 5 controllers x 80 speeds)" "$bin" sweep -c "$work/grid.toml" -o "$work/grid"
 wc -l < "$work/grid/summary.csv" | awk '{print "grid rows:", $1 - 1}'
