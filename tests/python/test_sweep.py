@@ -56,3 +56,18 @@ def test_sweep_overrides_and_errors(tmp_path):
         ridectl.sweep(bad)
     with pytest.raises(ValueError):
         ridectl.sweep(tmp_path / "missing.toml")
+
+
+def test_sweep_as_pandas_frame_equals_the_dict():
+    import pandas as pd
+
+    d = ridectl.sweep(speeds_kmh=[30, 60], controllers=["gpc-explicit"])
+    f = ridectl.sweep(speeds_kmh=[30, 60], controllers=["gpc-explicit"], frame=True)
+    assert isinstance(f, pd.DataFrame) and list(f.columns) == list(d)
+    assert list(f["controller"]) == ["passive", "gpc-explicit"] * 2
+    for k, v in d.items():
+        if k in ("road", "controller"):
+            assert list(f[k]) == list(v)
+        else:
+            np.testing.assert_array_equal(f[k].to_numpy(), v)
+    assert f.loc[f.controller == "gpc-explicit", "j_y_hat"].lt(1.0).all()

@@ -58,8 +58,8 @@ from ._ridectl import (
     __version__,
     identify,
     presets,
-    sweep,
 )
+from ._ridectl import sweep as _sweep
 
 
 __all__ = [
@@ -131,3 +131,42 @@ def to_dataframe(result: Mapping[str, Any]) -> Any:
     if "time_s" in frame.columns:
         frame = frame.set_index("time_s")
     return frame
+
+
+def sweep(
+    config: Any = None,
+    *,
+    out: Any = None,
+    speeds_kmh: Any = None,
+    roads: Any = None,
+    controllers: Any = None,
+    log_speeds_kmh: Any = None,
+    threads: int = 0,
+    frame: bool = False,
+) -> Any:
+    """Run a closed-loop speed sweep, as ``ridectl sweep`` does.
+
+    ``config`` is an experiment TOML file (``None``: the embedded report set-up); the
+    keywords override its ``[sweep]`` fields (speeds in km/h). Returns the summary: a dict
+    from every ``summary.csv`` column to a numpy float64 array (``road`` and ``controller``
+    as lists of str; the open loop's empty effectiveness as NaN), or with ``frame=True`` a
+    pandas DataFrame of the same columns (pandas is optional and imported only then). With
+    ``out`` every file ``ridectl sweep --out`` writes is written there too. Runs without
+    the GIL; raises :class:`SimulationError` for a bad experiment, naming the field.
+    """
+    result = _sweep(
+        config,
+        out=out,
+        speeds_kmh=speeds_kmh,
+        roads=roads,
+        controllers=controllers,
+        log_speeds_kmh=log_speeds_kmh,
+        threads=threads,
+    )
+    if not frame:
+        return result
+    try:
+        import pandas as pd
+    except ImportError as e:  # pragma: no cover - depends on the environment
+        raise ImportError("ridectl.sweep(frame=True) needs pandas: pip install pandas") from e
+    return pd.DataFrame(result)
