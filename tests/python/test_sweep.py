@@ -71,3 +71,16 @@ def test_sweep_as_pandas_frame_equals_the_dict():
         else:
             np.testing.assert_array_equal(f[k].to_numpy(), v)
     assert f.loc[f.controller == "gpc-explicit", "j_y_hat"].lt(1.0).all()
+
+
+def test_reproduce_returns_the_claims_table(tmp_path):
+    claims = ridectl.reproduce(tmp_path / "report", quick=True)
+    assert (tmp_path / "report" / "README.md").exists()
+    ids = [c["id"] for c in claims]
+    assert "programme-goal" in ids and "sine-peak-cut-60" in ids
+    assert {c["verdict"] for c in claims} <= {"agree", "disagree"}
+    # Same verdicts as the file it wrote.
+    import json
+
+    written = json.loads((tmp_path / "report" / "claims.json").read_text())["claims"]
+    assert [c["verdict"] for c in written] == [c["verdict"] for c in claims]

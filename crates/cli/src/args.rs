@@ -52,6 +52,25 @@ pub enum Command {
     Damper(DamperArgs),
     /// List the vehicle, damper and road presets and the controllers.
     Presets,
+    /// Reproduce the report: figures 6–12, 14, 15, the claims table and the semi-active
+    /// MR-damper study, as Markdown with SVG figures in --out.
+    ///
+    /// Example: ridectl reproduce --out report   (then open report/README.md)
+    Reproduce(ReproduceArgs),
+}
+
+/// Options of `ridectl reproduce`.
+#[derive(Debug, Args)]
+pub struct ReproduceArgs {
+    /// Output directory.
+    #[arg(long, short, value_name = "DIR", default_value = "report")]
+    pub out: std::path::PathBuf,
+    /// The reduced grid CI runs (20, 40, 50, 55, 80 km/h) instead of 5 … 80 km/h.
+    #[arg(long)]
+    pub quick: bool,
+    /// Worker threads (0 = one per core).
+    #[arg(long, short = 'j', default_value_t = 0)]
+    pub threads: usize,
 }
 
 /// Options of `ridectl sweep`.

@@ -28,6 +28,7 @@ fn main() -> ExitCode {
         Command::Roads(a) => sim_cmds::roads(a, &mut io::stdout().lock()),
         Command::Damper(a) => sim_cmds::damper(a, &mut io::stdout().lock()),
         Command::Presets => sim_cmds::presets(&mut io::stdout().lock()),
+        Command::Reproduce(a) => sim_cmds::reproduce(a, &mut io::stdout().lock()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

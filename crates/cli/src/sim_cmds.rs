@@ -1,7 +1,9 @@
 //! `ridectl sweep`, `run`, `merge`, `roads`, `damper`, `presets`: argument handling over
 //! the sim crate (all logic lives there).
 
-use crate::args::{DamperArgs, MergeArgs, RoadsArgs, RoadsCommand, RunArgs, SweepArgs};
+use crate::args::{
+    DamperArgs, MergeArgs, ReproduceArgs, RoadsArgs, RoadsCommand, RunArgs, SweepArgs,
+};
 use crate::error::CliError;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use sim::config::{ControllerKind, Experiment};
@@ -304,4 +306,30 @@ pub fn damper(a: &DamperArgs, w: &mut dyn Write) -> Result<(), CliError> {
 /// `ridectl presets`.
 pub fn presets(w: &mut dyn Write) -> Result<(), CliError> {
     write!(w, "{}", sim::presets::describe()).map_err(CliError::Print)
+}
+
+/// `ridectl reproduce`.
+pub fn reproduce(a: &ReproduceArgs, w: &mut dyn Write) -> Result<(), CliError> {
+    let mut opts = if a.quick {
+        sim::reproduce::ReproduceOptions::quick()
+    } else {
+        sim::reproduce::ReproduceOptions::full()
+    };
+    opts.threads = a.threads;
+    let r = sim::reproduce::reproduce(&opts, &a.out)?;
+    let p = |e: std::io::Error| CliError::Print(e);
+    for c in &r.claims {
+        let v = match c.verdict {
+            sim::reproduce::Verdict::Agree => "agree   ",
+            sim::reproduce::Verdict::Disagree => "DISAGREE",
+        };
+        writeln!(w, "{v} {:<32} {}", c.id, c.measured).map_err(p)?;
+    }
+    writeln!(
+        w,
+        "\nreport written to {}/README.md in {:.1} s",
+        a.out.display(),
+        r.elapsed_s
+    )
+    .map_err(p)
 }

@@ -104,6 +104,47 @@ fn sweep<'py>(
     Ok(d)
 }
 
+/// Reproduces the report (`ridectl reproduce`): writes the Markdown report, figures and
+/// `claims.json` into `out` and returns the claims as a list of dicts (`id`, `claim`,
+/// `measured`, `verdict` = "agree" | "disagree", `reason`). `quick` runs the reduced grid.
+#[pyfunction]
+#[pyo3(signature = (out="report".into(), *, quick=false, threads=0))]
+fn reproduce<'py>(
+    py: Python<'py>,
+    out: PathBuf,
+    quick: bool,
+    threads: usize,
+) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    let mut opts = if quick {
+        sim::reproduce::ReproduceOptions::quick()
+    } else {
+        sim::reproduce::ReproduceOptions::full()
+    };
+    opts.threads = threads;
+    let r = py
+        .detach(|| sim::reproduce::reproduce(&opts, &out))
+        .map_err(sim_err)?;
+    r.claims
+        .iter()
+        .map(|c| {
+            let d = PyDict::new(py);
+            d.set_item("id", c.id)?;
+            d.set_item("claim", c.claim)?;
+            d.set_item("measured", &c.measured)?;
+            d.set_item(
+                "verdict",
+                match c.verdict {
+                    sim::reproduce::Verdict::Agree => "agree",
+                    sim::reproduce::Verdict::Disagree => "disagree",
+                },
+            )?;
+            d.set_item("reason", &c.reason)?;
+            Ok(d)
+        })
+        .collect()
+}
+
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_function(wrap_pyfunction!(sweep, m)?)
+    m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(reproduce, m)?)
 }

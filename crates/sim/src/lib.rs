@@ -24,6 +24,7 @@ pub mod output;
 pub mod plots;
 pub mod presets;
 pub mod report;
+pub mod reproduce;
 pub mod roads;
 pub mod run;
 pub mod sensing;

@@ -58,6 +58,7 @@ from ._ridectl import (
     __version__,
     identify,
     presets,
+    reproduce,
 )
 from ._ridectl import sweep as _sweep
 
@@ -70,6 +71,7 @@ __all__ = [
     "DamperError",
     "SimulationError",
     "sweep",
+    "reproduce",
     "FitReport",
     "FullCar",
     "Gpc",

@@ -402,3 +402,9 @@ def sweep(
     """Run a speed sweep (``ridectl sweep``): the summary as a dict of column -> numpy array
     (``road`` and ``controller`` as lists of str); with ``out``, write every output file."""
     ...
+
+def reproduce(
+    out: str | PathLike[str] = "report", *, quick: bool = False, threads: int = 0
+) -> list[dict[str, str]]:
+    """Reproduce the report (``ridectl reproduce``) into ``out``; return the claims table."""
+    ...

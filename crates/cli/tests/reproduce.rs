@@ -1,0 +1,62 @@
+//! `ridectl reproduce --quick` (the reduced grid CI runs): the report and its figures are
+//! written, and the claims table's verdicts do not silently change. A verdict that changes
+//! must be changed here on purpose, with the reason in the commit.
+
+use std::collections::BTreeMap;
+use std::process::Command;
+
+/// The verdicts of the reduced grid (20, 40, 50, 55, 80 km/h), as of this commit.
+const EXPECTED: [(&str, &str); 12] = [
+    ("r-force-effectiveness-coalesce", "disagree"),
+    ("r-power-effectiveness-falls", "disagree"),
+    ("r-smallest-hits-limit", "disagree"),
+    ("sine-peak-cut-60", "disagree"),
+    ("explicit-equals-preview", "disagree"),
+    ("implicit-twice-power", "disagree"),
+    ("perryman-25", "disagree"),
+    ("curb-14", "disagree"),
+    ("curb-explicit-highest-loads", "agree"),
+    ("curb-preview-least-power", "disagree"),
+    ("bgpc-11", "disagree"),
+    ("programme-goal", "agree"),
+];
+
+#[test]
+fn quick_reproduction_writes_the_report_and_keeps_its_verdicts() {
+    let d = tempfile::tempdir().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_ridectl"))
+        .args(["reproduce", "--quick", "-o", "report"])
+        .current_dir(d.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = d.path().join("report");
+    let claims: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("claims.json")).unwrap()).unwrap();
+    let got: BTreeMap<String, String> = claims["claims"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| {
+            (
+                c["id"].as_str().unwrap().to_owned(),
+                c["verdict"].as_str().unwrap().to_owned(),
+            )
+        })
+        .collect();
+    let want: BTreeMap<String, String> = EXPECTED
+        .iter()
+        .map(|(k, v)| ((*k).to_owned(), (*v).to_owned()))
+        .collect();
+    assert_eq!(got, want);
+    // Every figure the report links to exists.
+    let md = std::fs::read_to_string(out.join("README.md")).unwrap();
+    let mut links = 0;
+    for part in md.split("](").skip(1) {
+        let target = &part[..part.find(')').unwrap()];
+        assert!(out.join(target).exists(), "missing {target}");
+        links += 1;
+    }
+    assert!(links >= 15, "{links} figures");
+    assert!(md.contains("| claim | ridectl measures | verdict | why |"));
+}

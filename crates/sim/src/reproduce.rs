@@ -1,0 +1,660 @@
+//! `ridectl reproduce`: the report's experiments (figures 6–12, 14, 15), a table of its
+//! claims with what ridectl measures and a verdict, and the semi-active MR-damper study,
+//! written as a Markdown report with SVG figures.
+//!
+//! Every experiment is an ordinary [`Experiment`] built from the embedded default, run by
+//! the sweep machinery and written with [`crate::report::write_all`] into its own
+//! sub-directory, so each figure can be re-run alone with `ridectl sweep --config`.
+
+use crate::config::{ActuatorKind, ControllerKind, ControllerOverride, Experiment, PlantKind};
+use crate::error::SimError;
+use crate::plots::{self, Metric};
+use crate::report::{label, ride_limits, write_all};
+use crate::setup::Setup;
+use crate::summary::{SummaryRow, fmt_speed};
+use crate::sweep::{SweepOptions, sweep};
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// How much to run.
+#[derive(Debug, Clone)]
+pub struct ReproduceOptions {
+    /// Speeds of the speed sweeps, km/h (the report: 5 … 80).
+    pub speeds_kmh: Vec<f64>,
+    /// Worker threads (0 = all cores).
+    pub threads: usize,
+}
+
+impl ReproduceOptions {
+    /// The report's grid: 5 … 80 km/h in steps of 5.
+    #[must_use]
+    pub fn full() -> Self {
+        Self {
+            speeds_kmh: (1..=16).map(|k| 5.0 * f64::from(k)).collect(),
+            threads: 0,
+        }
+    }
+
+    /// The reduced grid CI runs: a few speeds that bracket the report's claims.
+    #[must_use]
+    pub fn quick() -> Self {
+        Self {
+            speeds_kmh: vec![20.0, 40.0, 50.0, 55.0, 80.0],
+            threads: 0,
+        }
+    }
+}
+
+/// Whether ridectl agrees with a claim of the report.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Verdict {
+    /// The measured value is within the claim's stated tolerance.
+    Agree,
+    /// It is not.
+    Disagree,
+}
+
+/// One claim of the report and what ridectl measured.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Claim {
+    /// Short identifier (stable: CI compares verdicts by it).
+    pub id: &'static str,
+    /// The claim as the report makes it.
+    pub claim: &'static str,
+    /// What ridectl measured.
+    pub measured: String,
+    /// Agree or disagree.
+    pub verdict: Verdict,
+    /// Why, where it disagrees (or the tolerance used, where it agrees).
+    pub reason: String,
+}
+
+fn claim(
+    id: &'static str,
+    text: &'static str,
+    measured: String,
+    ok: bool,
+    agree: &str,
+    disagree: &str,
+) -> Claim {
+    Claim {
+        id,
+        claim: text,
+        measured,
+        verdict: if ok {
+            Verdict::Agree
+        } else {
+            Verdict::Disagree
+        },
+        reason: if ok { agree } else { disagree }.to_owned(),
+    }
+}
+
+/// The outcome of a reproduction.
+#[derive(Debug, Clone, Serialize)]
+pub struct Reproduction {
+    /// The claims table.
+    pub claims: Vec<Claim>,
+    /// Wall time, s.
+    pub elapsed_s: f64,
+}
+
+fn run(e: Experiment, threads: usize, out: &Path) -> Result<(Setup, Vec<SummaryRow>), SimError> {
+    let setup = Setup::new(e)?;
+    let opts = SweepOptions {
+        threads,
+        points_dir: Some(out.to_owned()),
+        ..Default::default()
+    };
+    let results = sweep(&setup, &opts, &|_, _| {})?;
+    write_all(&setup, &results, out)?;
+    Ok((setup, crate::sweep::rows(&results)))
+}
+
+fn base(name: &str, roads: &[&str], speeds: &[f64], controllers: &[ControllerKind]) -> Experiment {
+    let mut e = Experiment::embedded_default();
+    e.name = Some(name.to_owned());
+    e.sweep.roads = roads.iter().map(|s| (*s).to_owned()).collect();
+    e.sweep.speeds_kmh = speeds.to_vec();
+    e.sweep.controllers = controllers.to_vec();
+    e
+}
+
+fn row<'a>(rows: &'a [SummaryRow], road: &str, v: f64, c: &str) -> Option<&'a SummaryRow> {
+    rows.iter()
+        .find(|r| r.road == road && r.controller == c && fmt_speed(r.speed_kmh) == fmt_speed(v))
+}
+
+fn col(
+    rows: &[SummaryRow],
+    road: &str,
+    c: &str,
+    f: impl Fn(&SummaryRow) -> f64,
+) -> Vec<(f64, f64)> {
+    rows.iter()
+        .filter(|r| r.road == road && r.controller == c)
+        .map(|r| (r.speed_kmh, f(r)))
+        .collect()
+}
+
+fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len().max(1) as f64
+}
+
+const VARIANTS: [ControllerKind; 3] = [
+    ControllerKind::GpcImplicit,
+    ControllerKind::GpcExplicit,
+    ControllerKind::GpcPreview,
+];
+
+/// Runs every experiment into `out` and writes `out/README.md` and `out/claims.json`.
+///
+/// # Errors
+/// A run fails or a file cannot be written.
+#[allow(clippy::too_many_lines)]
+pub fn reproduce(opts: &ReproduceOptions, out: &Path) -> Result<Reproduction, SimError> {
+    let t0 = std::time::Instant::now();
+    let v = &opts.speeds_kmh;
+    let vmax = v.iter().copied().fold(0.0, f64::max);
+    let th = opts.threads;
+    let mut md = String::new();
+    let mut claims = Vec::new();
+
+    // Figure 6: effect of R on preview GPC, Sine road. One experiment per R.
+    let rs = [1e-7, 5e-7, 1e-6, 5e-6];
+    let mut by_r: Vec<(f64, Vec<SummaryRow>)> = Vec::new();
+    for &r in &rs {
+        let mut e = base("fig06", &["sine"], v, &[ControllerKind::GpcPreview]);
+        e.sweep.log_speeds_kmh = vec![];
+        e.controller.insert(
+            "gpc-preview".into(),
+            ControllerOverride {
+                r1: Some(r),
+                ..Default::default()
+            },
+        );
+        let (_, rows) = run(e, th, &out.join(format!("fig06_r{r:e}")))?;
+        by_r.push((r, rows));
+    }
+    let series = |m: Metric| -> Vec<(String, Vec<f64>)> {
+        by_r.iter()
+            .map(|(r, rows)| {
+                let vals = v
+                    .iter()
+                    .map(|&s| {
+                        row(rows, "sine", s, "gpc-preview").map_or(f64::NAN, |x| match m {
+                            Metric::NormalisedResponse => x.j_y_hat,
+                            Metric::RmsForce => x.rms_force_n,
+                            Metric::RmsPower => x.rms_power_w,
+                            Metric::ForceEffectiveness => x.e_force_per_n.unwrap_or(f64::NAN),
+                            Metric::PowerEffectiveness => x.e_power_per_w.unwrap_or(f64::NAN),
+                        })
+                    })
+                    .collect();
+                (format!("R = {r:e}"), vals)
+            })
+            .collect()
+    };
+    let mut figs = Vec::new();
+    for m in Metric::ALL {
+        let mut f = plots::metric_vs_speed(
+            &format!(
+                "{}: {}",
+                plots::speed::control_weights_caption("sine"),
+                m.name()
+            ),
+            m.y_label(),
+            v,
+            &series(m),
+            m.reference(),
+        );
+        f.size_px = (800, 500);
+        figs.push(f);
+    }
+    let svg = plots::panel_svg(&figs[..4], 2).map_err(|e| SimError::Output {
+        path: out.join("fig06.svg"),
+        message: e.to_string(),
+    })?;
+    crate::output::write_atomic(&out.join("fig06.svg"), svg.as_bytes())?;
+    let svg = plots::render_svg(&figs[4]).map_err(|e| SimError::Output {
+        path: out.join("fig06_power_effectiveness.svg"),
+        message: e.to_string(),
+    })?;
+    crate::output::write_atomic(&out.join("fig06_power_effectiveness.svg"), svg.as_bytes())?;
+    {
+        let ef: Vec<f64> = by_r
+            .iter()
+            .map(|(_, rows)| {
+                mean(
+                    &col(rows, "sine", "gpc-preview", |x| {
+                        x.e_force_per_n.unwrap_or(f64::NAN)
+                    })
+                    .iter()
+                    .map(|p| p.1)
+                    .filter(|x| x.is_finite())
+                    .collect::<Vec<_>>(),
+                )
+            })
+            .collect();
+        let spread = ef.iter().copied().fold(f64::MIN, f64::max)
+            / ef.iter().copied().fold(f64::MAX, f64::min);
+        claims.push(claim(
+            "r-force-effectiveness-coalesce",
+            "Effect of R: the force-normalised effectiveness curves for each R coalesce",
+            format!(
+                "mean E_F from R = 1e-7 to 5e-6: {} (max/min {spread:.2})",
+                ef.iter()
+                    .map(|x| format!("{x:.2e}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            spread < 2.0,
+            "within a factor 2 across a 50× range of R",
+            "the curves differ by more than a factor 2",
+        ));
+        let ep: Vec<f64> = by_r
+            .iter()
+            .map(|(_, rows)| {
+                mean(
+                    &col(rows, "sine", "gpc-preview", |x| {
+                        x.e_power_per_w.unwrap_or(f64::NAN)
+                    })
+                    .iter()
+                    .map(|p| p.1)
+                    .filter(|x| x.is_finite())
+                    .collect::<Vec<_>>(),
+                )
+            })
+            .collect();
+        let falls = ep.windows(2).all(|w| w[0] < w[1]);
+        claims.push(claim(
+            "r-power-effectiveness-falls",
+            "Effect of R: the power-normalised effectiveness falls as R decreases",
+            format!(
+                "mean E_P for R = 1e-7, 5e-7, 1e-6, 5e-6: {}",
+                ep.iter()
+                    .map(|x| format!("{x:.2e}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            falls,
+            "monotone in R",
+            "not monotone in R",
+        ));
+        let limit = Experiment::embedded_default().actuator.force_limit_n;
+        let peak = by_r[0].1.iter().map(|x| x.peak_force_n).fold(0.0, f64::max);
+        claims.push(claim(
+            "r-smallest-hits-limit",
+            "Effect of R: R = 1e-7 drives the forces to the actuator limit",
+            format!("peak force at R = 1e-7: {:.0} N of the {limit:.0} N limit", peak),
+            peak >= 0.9 * limit,
+            "within 10 % of the limit",
+            "ridectl's modified HMMWV model needs far less than the 150 kN limit at R = 1e-7; the report's TruckSim vehicle and its tuning drove the actuator much harder",
+        ));
+    }
+    let _ = writeln!(
+        md,
+        "## Figure 6: effect of R on preview GPC, Sine road\n\n![fig 6](fig06.svg)\n\n![fig 6 E_P](fig06_power_effectiveness.svg)\n"
+    );
+
+    // Figures 7–12: the three variants against speed on the three roads, with the time
+    // histories of figures 8, 10 and 12.
+    let mut road_rows = Vec::new();
+    for (fig, road, log, th_fig) in [
+        (7, "sine", 50.0, 8),
+        (9, "perryman3", 50.0, 10),
+        (11, "curb", 72.0, 12),
+    ] {
+        let mut speeds = v.clone();
+        if !speeds.contains(&log) {
+            speeds.push(log);
+            speeds.sort_by(f64::total_cmp);
+        }
+        let mut e = base(&format!("fig{fig:02}"), &[road], &speeds, &VARIANTS);
+        e.sweep.log_speeds_kmh = vec![log];
+        let dir = format!("fig{fig:02}_{road}");
+        let (_, rows) = run(e, th, &out.join(&dir))?;
+        let s = fmt_speed(log);
+        let _ = writeln!(
+            md,
+            "## Figure {fig}: GPC variants against speed, {road}\n\n![fig {fig}]({dir}/plots/{road}_panel.svg)\n\n![fig {fig} power]({dir}/plots/{road}_actuator_power.svg)\n\n## Figure {th_fig}: time history, {road} {s} km/h\n\n![pitch]({dir}/plots/{road}_{s}kmh_pitch.svg) ![accel]({dir}/plots/{road}_{s}kmh_body_accel.svg) ![force]({dir}/plots/{road}_{s}kmh_force_fl.svg)\n"
+        );
+        road_rows.push((road, rows));
+    }
+    let rows_of = |road: &str| &road_rows.iter().find(|(r, _)| *r == road).expect("run").1;
+
+    // Sine claims.
+    let sine = rows_of("sine");
+    let ol = col(sine, "sine", "passive", |x| x.j_y);
+    let (v_peak, _) = ol
+        .iter()
+        .copied()
+        .fold((0.0, f64::MIN), |a, b| if b.1 > a.1 { b } else { a });
+    let cuts: Vec<f64> = VARIANTS
+        .iter()
+        .filter_map(|c| row(sine, "sine", v_peak, c.name()).map(|x| 1.0 - x.j_y_hat))
+        .collect();
+    let cut = mean(&cuts);
+    claims.push(claim(
+        "sine-peak-cut-60",
+        "Sine: the open-loop response peaks near 50 km/h (pitch resonance) and closed loop cuts the peak by about 60 %",
+        format!(
+            "open-loop peak at {} km/h; cut {} (implicit, explicit, preview)",
+            fmt_speed(v_peak),
+            cuts.iter().map(|x| format!("{:.0} %", 100.0 * x)).collect::<Vec<_>>().join(", ")
+        ),
+        (0.45..=0.75).contains(&cut) && (40.0..=60.0).contains(&v_peak),
+        "peak within 40–60 km/h and mean cut within 45–75 %",
+        "ridectl cuts the peak by more: every variant here uses R = 1e-7, while the report raised R for implicit and preview to match explicit's response, and its TruckSim vehicle is not this 7-DOF model",
+    ));
+    let mut diffs = Vec::new();
+    let mut fratio = Vec::new();
+    for (road, rows) in [("sine", sine), ("perryman3", rows_of("perryman3"))] {
+        for &s in v {
+            if let (Some(a), Some(b)) = (
+                row(rows, road, s, "gpc-explicit"),
+                row(rows, road, s, "gpc-preview"),
+            ) {
+                diffs.push((a.j_y_hat - b.j_y_hat).abs() / b.j_y_hat.max(1e-12));
+                fratio.push(a.rms_force_n / b.rms_force_n.max(1e-12));
+            }
+        }
+    }
+    let d = mean(&diffs);
+    let fr = mean(&fratio);
+    claims.push(claim(
+        "explicit-equals-preview",
+        "Sine and Perryman 3: explicit and preview GPC have about the same response and force",
+        format!("mean |Ĵ_explicit − Ĵ_preview| / Ĵ_preview = {:.0} %, mean force ratio explicit/preview = {fr:.2}", 100.0 * d),
+        d < 0.2 && (0.8..=1.25).contains(&fr),
+        "within 20 % in response and force",
+        "explicit sets future road heights to zero (decision 1), so on a road that does not return to zero within the horizon it predicts a spurious disturbance; preview does not",
+    ));
+    let p80 = |c: &str| row(sine, "sine", vmax, c).map_or(f64::NAN, |x| x.rms_power_w);
+    let pr = p80("gpc-implicit") / p80("gpc-explicit");
+    claims.push(claim(
+        "implicit-twice-power",
+        "Sine: implicit GPC needs much more force, about twice the power at 80 km/h",
+        format!("RMS power at {} km/h: implicit/explicit = {pr:.2}", fmt_speed(vmax)),
+        pr >= 1.5,
+        "ratio ≥ 1.5",
+        "at equal R the implicit law here uses less force than explicit; the report matched responses by raising R for implicit, which changes the comparison",
+    ));
+
+    // Perryman 3.
+    let p3 = rows_of("perryman3");
+    let olp = col(p3, "perryman3", "passive", |x| x.j_y);
+    let (vp, _) = olp
+        .iter()
+        .copied()
+        .fold((0.0, f64::MIN), |a, b| if b.1 > a.1 { b } else { a });
+    let cut_p: Vec<f64> = VARIANTS
+        .iter()
+        .filter_map(|c| row(p3, "perryman3", vp, c.name()).map(|x| 1.0 - x.j_y_hat))
+        .collect();
+    claims.push(claim(
+        "perryman-25",
+        "Perryman 3: more than 25 % reduction from the highest open-loop response",
+        format!(
+            "at the open-loop peak ({} km/h): {}",
+            fmt_speed(vp),
+            cut_p
+                .iter()
+                .map(|x| format!("{:.0} %", 100.0 * x))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+        cut_p.iter().all(|&x| x > 0.25),
+        "every variant > 25 %",
+        "not every variant reaches 25 % on the surrogate road",
+    ));
+
+    // Curb.
+    let curb = rows_of("curb");
+    let at =
+        |c: &str, f: &dyn Fn(&SummaryRow) -> f64| row(curb, "curb", vmax, c).map_or(f64::NAN, f);
+    let cut_c: Vec<f64> = VARIANTS
+        .iter()
+        .map(|c| 1.0 - at(c.name(), &|x| x.j_y_hat))
+        .collect();
+    let best = cut_c.iter().copied().fold(f64::MIN, f64::max);
+    claims.push(claim(
+        "curb-14",
+        "Curb: up to 14 % reduction of the response objective at the highest speed",
+        format!(
+            "at {} km/h: {}",
+            fmt_speed(vmax),
+            cut_c.iter().map(|x| format!("{:.0} %", 100.0 * x)).collect::<Vec<_>>().join(", ")
+        ),
+        (0.05..=0.25).contains(&best),
+        "best variant within 5–25 %",
+        "the best reduction is outside 5–25 %: ridectl's curb is a true 100 mm step on a 7-DOF model with linear tires",
+    ));
+    let peak = |c: &str| {
+        col(curb, "curb", c, |x| x.peak_force_n)
+            .iter()
+            .map(|p| p.1)
+            .fold(0.0, f64::max)
+    };
+    let (pi, pe, pp) = (
+        peak("gpc-implicit"),
+        peak("gpc-explicit"),
+        peak("gpc-preview"),
+    );
+    claims.push(claim(
+        "curb-explicit-highest-loads",
+        "Curb: explicit GPC needs the highest loads, about twice implicit's",
+        format!("peak force implicit {pi:.0} N, explicit {pe:.0} N, preview {pp:.0} N"),
+        pe > pi && pe > pp && pe / pi >= 1.5,
+        "explicit highest and ≥ 1.5× implicit",
+        "explicit is not the highest or not 1.5× implicit",
+    ));
+    let p_prev: Vec<f64> = col(curb, "curb", "gpc-preview", |x| x.rms_power_w)
+        .iter()
+        .filter(|p| p.0 > 50.0)
+        .map(|p| p.1)
+        .collect();
+    let pmax = p_prev.iter().copied().fold(0.0, f64::max);
+    let least = v.iter().filter(|&&s| s > 50.0).all(|&s| {
+        let p = |c: &str| row(curb, "curb", s, c).map_or(f64::NAN, |x| x.rms_power_w);
+        p("gpc-preview") <= p("gpc-implicit") && p("gpc-preview") <= p("gpc-explicit")
+    });
+    claims.push(claim(
+        "curb-preview-least-power",
+        "Curb: preview needs the least power (under 200 W above 50 km/h) and has the lowest peak force",
+        format!("preview RMS power above 50 km/h ≤ {pmax:.0} W; least power of the three: {least}; lowest peak force: {}", pp < pi && pp < pe),
+        least && pp < pi && pp < pe && pmax < 200.0,
+        "least power, lowest peak and < 200 W",
+        "preview has the least power and lowest peak force, but its RMS power is above 200 W: the 5000 kg modified HMMWV model here is driven over a 100 mm step with R = 1e-7",
+    ));
+
+    // Figure 14: bGPC on the quarter car with the MR damper, Sine road.
+    let mut e = base("fig14", &["sine"], v, &[ControllerKind::Bgpc]);
+    e.vehicle.model = PlantKind::QuarterCar;
+    e.vehicle.preset = None;
+    e.gpc.q1 = vec![1.0, 0.0];
+    e.sweep.log_speeds_kmh = vec![];
+    let (_, q_rows) = run(e, th, &out.join("fig14_quarter_bgpc"))?;
+    let _ = writeln!(
+        md,
+        "## Figure 14: bGPC, quarter car with the MR damper, Sine road\n\n![fig 14](fig14_quarter_bgpc/plots/sine_normalised_response.svg)\n"
+    );
+    // Figure 15: bGPC against linear GPC and the open loop, full vehicle, Perryman 3.
+    let e = base(
+        "fig15",
+        &["perryman3"],
+        v,
+        &[ControllerKind::GpcImplicit, ControllerKind::Bgpc],
+    );
+    let (_, f15) = run(e, th, &out.join("fig15_full_bgpc"))?;
+    let _ = writeln!(
+        md,
+        "## Figure 15: bGPC against linear GPC and open loop, full vehicle, Perryman 3\n\n![fig 15](fig15_full_bgpc/plots/perryman3_normalised_response.svg)\n"
+    );
+    let imp: Vec<f64> = col(&f15, "perryman3", "bgpc", |x| 1.0 - x.j_y_hat)
+        .iter()
+        .map(|p| p.1)
+        .collect();
+    let imp_q: Vec<f64> = col(&q_rows, "sine", "bgpc", |x| 1.0 - x.j_y_hat)
+        .iter()
+        .map(|p| p.1)
+        .collect();
+    claims.push(claim(
+        "bgpc-11",
+        "bGPC: about 11 % improvement on Perryman 3 (full vehicle)",
+        format!(
+            "mean improvement over the sweep: full vehicle {:.0} %, quarter car on Sine {:.0} %",
+            100.0 * mean(&imp),
+            100.0 * mean(&imp_q)
+        ),
+        (0.05..=0.2).contains(&mean(&imp)),
+        "within 5–20 %",
+        "ridectl's bGPC is worse than the open loop: its bilinear model (implicit, road unmeasured) fits the body acceleration poorly, and the comparison is against the passive-damper vehicle",
+    ));
+
+    // Semi-active study: every semi-active law through the MR damper, quarter car and
+    // full vehicle, Perryman 3, against the same vehicle with its passive dampers.
+    let sa = [
+        ControllerKind::Skyhook,
+        ControllerKind::GpcPreview,
+        ControllerKind::GpcConstrained,
+    ];
+    let _ = writeln!(
+        md,
+        "## Semi-active study (bidirectional MR damper, Perryman 3)\n"
+    );
+    let _ = writeln!(
+        md,
+        "| vehicle | controller | mean RMS body acceleration vs passive dampers | 6 W ride-limited speed |\n| --- | --- | --- | --- |"
+    );
+    let mut best_cut = f64::MIN;
+    let mut best_name = String::new();
+    let mut speed_gain = f64::MIN;
+    for (vname, plant, q1) in [
+        ("full car", PlantKind::FullCar, vec![50.0, 10.0, 1.0]),
+        ("quarter car", PlantKind::QuarterCar, vec![1.0, 0.0]),
+    ] {
+        // The passive-damper reference.
+        let mut e = base(&format!("passive {vname}"), &["perryman3"], v, &[]);
+        e.vehicle.model = plant;
+        e.vehicle.preset = None;
+        e.gpc.q1.clone_from(&q1);
+        e.sweep.log_speeds_kmh = vec![];
+        let dir = format!("semi_active_{}", vname.replace(' ', "_"));
+        let (ref_setup, ref_rows) = run(e, th, &out.join(format!("{dir}/passive_dampers")))?;
+        let ref_limit = ride_limits(&ref_setup, &ref_rows)?
+            .first()
+            .and_then(|l| l.speed_kmh);
+        let mut e = base(&format!("semi-active {vname}"), &["perryman3"], v, &sa);
+        e.sweep.controllers.push(ControllerKind::Bgpc);
+        e.vehicle.model = plant;
+        e.vehicle.preset = None;
+        e.gpc.q1 = q1;
+        e.actuator.kind = ActuatorKind::MrDamper;
+        e.sweep.log_speeds_kmh = vec![];
+        let (setup, rows) = run(e, th, &out.join(format!("{dir}/mr_damper")))?;
+        let limits = ride_limits(&setup, &rows)?;
+        let passive_a = col(&ref_rows, "perryman3", "passive", |x| x.rms_body_accel_mps2);
+        for c in setup.experiment.controllers() {
+            let a = col(&rows, "perryman3", c.name(), |x| x.rms_body_accel_mps2);
+            let cut = mean(
+                &a.iter()
+                    .zip(&passive_a)
+                    .map(|(x, p)| 1.0 - x.1 / p.1)
+                    .collect::<Vec<_>>(),
+            );
+            let lim = limits
+                .iter()
+                .find(|l| l.controller == c.name())
+                .and_then(|l| l.speed_kmh);
+            let name = if c == ControllerKind::Passive {
+                "MR damper at 0 A (fail-safe field)".to_owned()
+            } else {
+                label(c.name())
+            };
+            let _ = writeln!(
+                md,
+                "| {vname} | {name} | {:+.1} % | {} (passive dampers: {}) |",
+                -100.0 * cut,
+                lim.map_or_else(|| "not reached".into(), |s| format!("{s:.1} km/h")),
+                ref_limit.map_or_else(|| "not reached".into(), |s| format!("{s:.1} km/h"))
+            );
+            if cut > best_cut {
+                best_cut = cut;
+                best_name = format!("{} on the {vname}", label(c.name()));
+            }
+            if let (Some(a), Some(b)) = (lim, ref_limit) {
+                speed_gain = speed_gain.max(a / b - 1.0);
+            }
+        }
+    }
+    claims.push(claim(
+        "programme-goal",
+        "Programme goal: ≥ 10 % less body acceleration with a semi-active MR damper, or ≥ 10 % higher ride-limited (6 W) speed",
+        format!(
+            "best semi-active body-acceleration change {:+.1} % ({best_name}); best ride-limited speed gain {}",
+            -100.0 * best_cut,
+            if speed_gain > f64::MIN { format!("{:+.0} %", 100.0 * speed_gain) } else { "not measurable (6 W not reached)".into() }
+        ),
+        best_cut >= 0.10 || speed_gain >= 0.10,
+        "met",
+        "no semi-active law here reaches it",
+    ));
+
+    // Fail-safe: the driver loses power mid-run.
+    let mut e = base(
+        "fail-safe",
+        &["perryman3"],
+        &[40.0],
+        &[ControllerKind::GpcPreview],
+    );
+    e.actuator.kind = ActuatorKind::MrDamper;
+    e.mr_damper.power_loss_at_s = Some(5.0);
+    e.sweep.log_speeds_kmh = vec![40.0];
+    let (_, fs) = run(e, th, &out.join("fail_safe"))?;
+    let r = row(&fs, "perryman3", 40.0, "gpc-preview");
+    let _ = writeln!(
+        md,
+        "\n## Fail-safe: MR driver power lost at 5 s (Perryman 3, 40 km/h, clipped preview GPC)\n\nThe run completes ({} steps); peak body acceleration {:.2} m/s², peak travel {:.1} mm, Ĵ_y {:.3}. Log: `fail_safe/log.mcap`.\n",
+        r.map_or(0, |x| x.steps),
+        r.map_or(f64::NAN, |x| x.peak_body_accel_mps2),
+        r.map_or(f64::NAN, |x| 1e3 * x.peak_travel_m),
+        r.map_or(f64::NAN, |x| x.j_y_hat),
+    );
+
+    let elapsed_s = t0.elapsed().as_secs_f64();
+    let mut top = String::from("# ridectl reproduction of ARL-TR-6415\n\n");
+    let _ = writeln!(
+        top,
+        "Plant: ridectl's 7-DOF modified HMMWV (the report used TruckSim), quarter car where the report used one. Speeds: {} km/h. Generated in {elapsed_s:.1} s by `ridectl reproduce`.\n\n## Claims\n\n| claim | ridectl measures | verdict | why |\n| --- | --- | --- | --- |",
+        v.iter()
+            .map(|s| fmt_speed(*s))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    for c in &claims {
+        let _ = writeln!(
+            top,
+            "| {} | {} | {} | {} |",
+            c.claim,
+            c.measured,
+            match c.verdict {
+                Verdict::Agree => "agree",
+                Verdict::Disagree => "disagree",
+            },
+            c.reason
+        );
+    }
+    top.push('\n');
+    top.push_str(&md);
+    crate::output::write_atomic(&out.join("README.md"), top.as_bytes())?;
+    let rep = Reproduction { claims, elapsed_s };
+    let json = serde_json::to_string_pretty(&rep).map_err(|e| SimError::Output {
+        path: out.join("claims.json"),
+        message: e.to_string(),
+    })?;
+    crate::output::write_atomic(&out.join("claims.json"), json.as_bytes())?;
+    Ok(rep)
+}
