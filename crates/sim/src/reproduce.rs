@@ -408,7 +408,7 @@ pub fn reproduce(opts: &ReproduceOptions, out: &Path) -> Result<Reproduction, Si
         ),
         cut_p.iter().all(|&x| x > 0.25),
         "every variant > 25 %",
-        "not every variant reaches 25 % on the surrogate road",
+        "implicit and preview exceed 25 % but explicit does not: with future road heights taken as zero (decision 1) its prediction on a rough road is biased",
     ));
 
     // Curb.
@@ -430,7 +430,7 @@ pub fn reproduce(opts: &ReproduceOptions, out: &Path) -> Result<Reproduction, Si
         ),
         (0.05..=0.25).contains(&best),
         "best variant within 5–25 %",
-        "the best reduction is outside 5–25 %: ridectl's curb is a true 100 mm step on a 7-DOF model with linear tires",
+        "implicit and preview reduce more than 14 %, and explicit makes it worse: the step stays in explicit's disturbance history for p steps while its future road is taken as zero",
     ));
     let peak = |c: &str| {
         col(curb, "curb", c, |x| x.peak_force_n)
@@ -449,7 +449,7 @@ pub fn reproduce(opts: &ReproduceOptions, out: &Path) -> Result<Reproduction, Si
         format!("peak force implicit {pi:.0} N, explicit {pe:.0} N, preview {pp:.0} N"),
         pe > pi && pe > pp && pe / pi >= 1.5,
         "explicit highest and ≥ 1.5× implicit",
-        "explicit is not the highest or not 1.5× implicit",
+        "explicit is not the highest, or not 1.5× implicit's peak",
     ));
     let p_prev: Vec<f64> = col(curb, "curb", "gpc-preview", |x| x.rms_power_w)
         .iter()
@@ -493,25 +493,26 @@ pub fn reproduce(opts: &ReproduceOptions, out: &Path) -> Result<Reproduction, Si
         md,
         "## Figure 15: bGPC against linear GPC and open loop, full vehicle, Perryman 3\n\n![fig 15](fig15_full_bgpc/plots/perryman3_normalised_response.svg)\n"
     );
-    let imp: Vec<f64> = col(&f15, "perryman3", "bgpc", |x| 1.0 - x.j_y_hat)
-        .iter()
-        .map(|p| p.1)
-        .collect();
-    let imp_q: Vec<f64> = col(&q_rows, "sine", "bgpc", |x| 1.0 - x.j_y_hat)
-        .iter()
-        .map(|p| p.1)
-        .collect();
+    // Medians over the sweep: at the lowest speeds the open-loop response is tiny and one
+    // ratio would dominate a mean.
+    let median = |pts: Vec<(f64, f64)>| {
+        let mut v: Vec<f64> = pts.into_iter().map(|p| p.1).collect();
+        v.sort_by(f64::total_cmp);
+        v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+    };
+    let imp = median(col(&f15, "perryman3", "bgpc", |x| 1.0 - x.j_y_hat));
+    let imp_q = median(col(&q_rows, "sine", "bgpc", |x| 1.0 - x.j_y_hat));
     claims.push(claim(
         "bgpc-11",
         "bGPC: about 11 % improvement on Perryman 3 (full vehicle)",
         format!(
-            "mean improvement over the sweep: full vehicle {:.0} %, quarter car on Sine {:.0} %",
-            100.0 * mean(&imp),
-            100.0 * mean(&imp_q)
+            "median improvement over the sweep: full vehicle {:.0} %, quarter car on Sine {:.0} %",
+            100.0 * imp,
+            100.0 * imp_q
         ),
-        (0.05..=0.2).contains(&mean(&imp)),
+        (0.05..=0.2).contains(&imp),
         "within 5–20 %",
-        "ridectl's bGPC is worse than the open loop: its bilinear model (implicit, road unmeasured) fits the body acceleration poorly, and the comparison is against the passive-damper vehicle",
+        "ridectl's bGPC is worse than the open loop: its bilinear model (implicit, road unmeasured) fits the body acceleration poorly (fit ≈ 0.4), and the law drives the currents to their limits",
     ));
 
     // Semi-active study: every semi-active law through the MR damper, quarter car and
