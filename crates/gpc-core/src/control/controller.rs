@@ -193,6 +193,28 @@ impl GpcController {
         }
     }
 
+    /// The same controller running new gains (of the same dimensions): the measured
+    /// history and the last command are kept, so the next command is what the new law asks
+    /// for on the same past (a bumpless switch, as an adaptive controller needs).
+    ///
+    /// # Errors
+    /// Gains of other dimensions (order, channels or preview) than the running ones.
+    pub fn with_gains(&self, gains: GpcGains) -> Result<Self, ControlError> {
+        let mut next = Self::new(gains);
+        let (a, b) = (&self.hist, &next.hist);
+        if (a.p, a.m, a.rc, a.rd, a.hd) != (b.p, b.m, b.rc, b.rd, b.hd) {
+            return Err(ControlError::DimensionMismatch {
+                signal: "replacement gains (history length)",
+                expected: a.z.len(),
+                found: b.z.len(),
+            });
+        }
+        next.hist = self.hist.clone();
+        next.u_last.copy_from_slice(&self.u_last);
+        next.status = self.status;
+        Ok(next)
+    }
+
     /// The exported form of the law this controller runs.
     #[must_use]
     pub fn export(&self) -> &GainExport {

@@ -18,3 +18,5 @@ pub use constrained::{
 };
 mod export;
 pub use export::{GAINS_FORMAT, GAINS_FORMAT_VERSION, GainExport};
+mod adaptive;
+pub use adaptive::{AdaptiveEvent, AdaptiveGpc, AdaptiveSettings};

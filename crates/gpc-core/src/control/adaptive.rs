@@ -1,0 +1,393 @@
+//! Adaptive GPC: recursive identification with exponential forgetting beside the
+//! controller, and gain redesign from the updated model without stopping.
+//!
+//! Each step pushes the controller's own `u(t−1)`, `y(t−1)`, `d(t−1)` into an
+//! [`ArxAccumulator`] with forgetting. Every `check_every` samples the running model's
+//! one-step prediction error over the last `window` samples is measured; a redesign is
+//! attempted when `redesign_every` samples have passed since the last one, or earlier when
+//! that error has grown beyond `error_trigger` times its level after the last redesign.
+//! A redesign is accepted only if the estimate succeeds (the accumulator refuses data that
+//! are not persistently exciting), the new model predicts the recent window at least as
+//! well as the running one, and the GPC design succeeds; otherwise the running gains stay
+//! and [`AdaptiveGpc::last_event`] says why. The switch is bumpless: the new controller
+//! keeps the measured history ([`GpcController::with_gains`]).
+//!
+//! Allocation: ordinary steps allocate nothing beyond the accumulator's update; the check
+//! and redesign steps (one in `check_every`) build matrices for the prediction test and
+//! the design.
+
+use super::{GpcController, GpcGains, GpcSettings};
+use crate::error::{ControlError, IdentificationError};
+use crate::ident::{ArxAccumulator, ArxSpec, Experiment};
+use crate::model::ArxModel;
+use faer::Mat;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+
+/// Settings of an adaptive GPC.
+///
+/// ```
+/// use gpc_core::control::AdaptiveSettings;
+/// let s = AdaptiveSettings::default();
+/// assert_eq!((s.redesign_every, s.check_every, s.window), (200, 25, 200));
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct AdaptiveSettings {
+    /// The GPC design applied to every new model.
+    pub gpc: GpcSettings,
+    /// Forgetting factor λ of the recursive identification (default 0.995: a memory of
+    /// about 200 samples, 2 s at 100 Hz — long enough for a well-posed fit of the report's
+    /// 96 regressors, short enough to follow a payload change within seconds).
+    pub forgetting: f64,
+    /// Samples between scheduled redesigns (default 200 = 2 s at 100 Hz).
+    pub redesign_every: usize,
+    /// Samples between prediction-error checks (default 25).
+    pub check_every: usize,
+    /// Samples of the recent window the prediction error is measured on (default 200).
+    pub window: usize,
+    /// Early redesign when the window's RMS prediction error exceeds this multiple of its
+    /// level right after the last redesign (default 2).
+    pub error_trigger: f64,
+    /// Standard deviation of a white dither added to every command, in command units
+    /// (default 0: off). A pure feedback law makes `u(t)` a linear function of the past, so
+    /// closed-loop data alone may not be persistently exciting; a small dither restores it.
+    pub dither_std: f64,
+    /// Seed of the dither.
+    pub dither_seed: u64,
+}
+
+impl Default for AdaptiveSettings {
+    fn default() -> Self {
+        Self {
+            gpc: GpcSettings::default(),
+            forgetting: 0.995,
+            redesign_every: 200,
+            check_every: 25,
+            window: 200,
+            error_trigger: 2.0,
+            dither_std: 0.0,
+            dither_seed: 0,
+        }
+    }
+}
+
+/// What the last check or redesign did.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AdaptiveEvent {
+    /// Nothing was checked this step.
+    None,
+    /// The error was checked and no redesign was due.
+    Checked,
+    /// New gains are running.
+    Redesigned,
+    /// The estimate failed (e.g. not persistently exciting): previous gains kept.
+    KeptEstimateFailed(String),
+    /// The new model predicted the recent window worse: previous gains kept.
+    KeptWorsePrediction {
+        /// RMS error of the running model.
+        running: f64,
+        /// RMS error of the candidate.
+        candidate: f64,
+    },
+    /// The GPC design of the new model failed: previous gains kept.
+    KeptDesignFailed(String),
+}
+
+/// A GPC controller whose model is re-identified online and whose gains are redesigned.
+#[derive(Debug, Clone)]
+pub struct AdaptiveGpc {
+    settings: AdaptiveSettings,
+    spec: ArxSpec,
+    acc: ArxAccumulator,
+    model: ArxModel,
+    ctl: GpcController,
+    u_applied: Vec<f64>,
+    /// One-sample blocks handed to the accumulator (kept to avoid allocating per step).
+    u_row: Mat<f64>,
+    y_row: Mat<f64>,
+    d_row: Mat<f64>,
+    /// Ring of the last `window` samples, row-major: y (m), u (rc), d (rd).
+    ring: Vec<f64>,
+    filled: usize,
+    at: usize,
+    since_redesign: usize,
+    since_check: usize,
+    baseline_rms: f64,
+    last_rms: f64,
+    redesigns: usize,
+    event: AdaptiveEvent,
+    rng: ChaCha8Rng,
+    u_out: Vec<f64>,
+}
+
+impl AdaptiveGpc {
+    /// Starts from an initial model (identified offline) with its structure as the online
+    /// spec.
+    ///
+    /// # Errors
+    /// Invalid settings or a design failure of the initial model.
+    pub fn new(
+        model: ArxModel,
+        spec: ArxSpec,
+        settings: AdaptiveSettings,
+    ) -> Result<Self, ControlError> {
+        let bad = |field: &'static str, reason: &str| ControlError::InvalidSettings {
+            field,
+            reason: reason.to_owned(),
+        };
+        if settings.check_every == 0 || settings.redesign_every == 0 {
+            return Err(bad("check_every / redesign_every", "must be ≥ 1"));
+        }
+        if settings.window <= spec.order + 1 {
+            return Err(bad("window", "must exceed the ARX order + 1"));
+        }
+        if !(settings.error_trigger.is_finite() && settings.error_trigger > 1.0) {
+            return Err(bad("error_trigger", "must be a finite number > 1"));
+        }
+        let acc = ArxAccumulator::new(spec.clone())
+            .and_then(|a| a.with_forgetting(settings.forgetting))
+            .map_err(|e| bad("forgetting / spec", &e.to_string()))?;
+        if (
+            model.n_outputs(),
+            model.n_controls(),
+            model.n_disturbances(),
+        ) != (spec.n_outputs, spec.n_controls, spec.n_disturbances)
+        {
+            return Err(bad("spec", "must have the initial model's channels"));
+        }
+        let ctl = GpcController::new(GpcGains::new(&model, &settings.gpc)?);
+        if !(settings.dither_std.is_finite() && settings.dither_std >= 0.0) {
+            return Err(bad("dither_std", "must be ≥ 0"));
+        }
+        let width = spec.n_outputs + spec.n_controls + spec.n_disturbances;
+        let spec_rc = spec.n_controls;
+        Ok(Self {
+            ring: vec![0.0; settings.window * width],
+            u_applied: vec![0.0; spec.n_controls],
+            u_row: Mat::zeros(1, spec.n_controls),
+            y_row: Mat::zeros(1, spec.n_outputs),
+            d_row: Mat::zeros(1, spec.n_disturbances),
+            acc,
+            model,
+            ctl,
+            spec,
+            filled: 0,
+            at: 0,
+            since_redesign: 0,
+            since_check: 0,
+            baseline_rms: f64::NAN,
+            last_rms: f64::NAN,
+            redesigns: 0,
+            event: AdaptiveEvent::None,
+            rng: ChaCha8Rng::seed_from_u64(settings.dither_seed),
+            u_out: vec![0.0; spec_rc],
+            settings,
+        })
+    }
+
+    /// The model the running gains were designed from.
+    #[must_use]
+    pub fn model(&self) -> &ArxModel {
+        &self.model
+    }
+
+    /// Accepted redesigns so far.
+    #[must_use]
+    pub fn redesigns(&self) -> usize {
+        self.redesigns
+    }
+
+    /// What the last step's check did.
+    #[must_use]
+    pub fn last_event(&self) -> &AdaptiveEvent {
+        &self.event
+    }
+
+    /// RMS one-step prediction error of the running model over the recent window, at the
+    /// last check (NaN before the first).
+    #[must_use]
+    pub fn prediction_rms(&self) -> f64 {
+        self.last_rms
+    }
+
+    /// The running controller.
+    #[must_use]
+    pub fn controller(&self) -> &GpcController {
+        &self.ctl
+    }
+
+    /// Records the command actually applied over the last period.
+    ///
+    /// # Errors
+    /// Wrong length or non-finite.
+    pub fn set_applied(&mut self, u: &[f64]) -> Result<(), ControlError> {
+        self.ctl.set_applied(u)?;
+        self.u_applied.copy_from_slice(u);
+        Ok(())
+    }
+
+    /// One control step: learns from `y(t−1)`, `u(t−1)`, `d(t−1)`, checks and possibly
+    /// redesigns, then returns `u(t)` of the (possibly new) law plus the dither. Tell the
+    /// controller what was really applied with [`AdaptiveGpc::set_applied`] (otherwise the
+    /// returned command is taken as applied).
+    ///
+    /// # Errors
+    /// A signal of the wrong length or non-finite (the state is unchanged then).
+    pub fn step(
+        &mut self,
+        y_prev: &[f64],
+        d_prev: &[f64],
+        d_preview: &[f64],
+    ) -> Result<&[f64], ControlError> {
+        let (m, rc, rd) = (
+            self.spec.n_outputs,
+            self.spec.n_controls,
+            self.spec.n_disturbances,
+        );
+        let hd_rd = self.ctl.preview_len();
+        if d_preview.len() != hd_rd {
+            return Err(ControlError::DimensionMismatch {
+                signal: "d_preview",
+                expected: hd_rd,
+                found: d_preview.len(),
+            });
+        }
+        if y_prev.len() != m || d_prev.len() != rd {
+            return Err(ControlError::DimensionMismatch {
+                signal: if y_prev.len() != m {
+                    "y_prev"
+                } else {
+                    "d_prev"
+                },
+                expected: if y_prev.len() != m { m } else { rd },
+                found: if y_prev.len() != m {
+                    y_prev.len()
+                } else {
+                    d_prev.len()
+                },
+            });
+        }
+        // The sample (u(t−1), d(t−1) → y(t−1)) joins the identification.
+        for j in 0..rc {
+            self.u_row[(0, j)] = self.u_applied[j];
+        }
+        for j in 0..m {
+            self.y_row[(0, j)] = y_prev[j];
+        }
+        for j in 0..rd {
+            self.d_row[(0, j)] = d_prev[j];
+        }
+        let mut block = Experiment::new(self.u_row.as_ref(), self.y_row.as_ref());
+        if rd > 0 {
+            block = block.with_disturbances(self.d_row.as_ref());
+        }
+        if self.acc.push(&block).is_ok() {
+            let w = m + rc + rd;
+            let row = &mut self.ring[self.at * w..(self.at + 1) * w];
+            row[..m].copy_from_slice(y_prev);
+            row[m..m + rc].copy_from_slice(&self.u_applied);
+            row[m + rc..].copy_from_slice(d_prev);
+            self.at = (self.at + 1) % self.settings.window;
+            self.filled = (self.filled + 1).min(self.settings.window);
+        }
+        self.since_redesign += 1;
+        self.since_check += 1;
+        self.event = AdaptiveEvent::None;
+        if self.since_check >= self.settings.check_every && self.filled == self.settings.window {
+            self.since_check = 0;
+            self.check();
+        }
+        let u = self.ctl.step(y_prev, d_prev, d_preview)?;
+        self.u_out.copy_from_slice(u);
+        if self.settings.dither_std > 0.0 {
+            for v in &mut self.u_out {
+                let z: f64 = StandardNormal.sample(&mut self.rng);
+                *v += self.settings.dither_std * z;
+            }
+        }
+        self.u_applied.copy_from_slice(&self.u_out);
+        self.ctl.set_applied(&self.u_out)?;
+        Ok(&self.u_out)
+    }
+
+    /// The recent window in time order as (u, y, d).
+    fn window(&self) -> (Mat<f64>, Mat<f64>, Mat<f64>) {
+        let (m, rc, rd) = (
+            self.spec.n_outputs,
+            self.spec.n_controls,
+            self.spec.n_disturbances,
+        );
+        let (n, w) = (self.settings.window, m + rc + rd);
+        let row = |k: usize| (self.at + k) % n * w;
+        (
+            Mat::from_fn(n, rc, |k, j| self.ring[row(k) + m + j]),
+            Mat::from_fn(n, m, |k, j| self.ring[row(k) + j]),
+            Mat::from_fn(n, rd, |k, j| self.ring[row(k) + m + rc + j]),
+        )
+    }
+
+    fn rms_error(
+        model: &ArxModel,
+        u: &Mat<f64>,
+        y: &Mat<f64>,
+        d: &Mat<f64>,
+    ) -> Result<f64, IdentificationError> {
+        let mut e = Experiment::new(u.as_ref(), y.as_ref());
+        if d.ncols() > 0 {
+            e = e.with_disturbances(d.as_ref());
+        }
+        let p = model.predict(&e)?;
+        let (mut s, mut n) = (0.0, 0usize);
+        for k in model.order()..y.nrows() {
+            for j in 0..y.ncols() {
+                s += (y[(k, j)] - p[(k, j)]).powi(2);
+                n += 1;
+            }
+        }
+        Ok((s / n.max(1) as f64).sqrt())
+    }
+
+    fn check(&mut self) {
+        let (u, y, d) = self.window();
+        let running = Self::rms_error(&self.model, &u, &y, &d).unwrap_or(f64::INFINITY);
+        self.last_rms = running;
+        if !self.baseline_rms.is_finite() {
+            self.baseline_rms = running;
+        }
+        let due = self.since_redesign >= self.settings.redesign_every
+            || running > self.settings.error_trigger * self.baseline_rms;
+        if !due {
+            self.event = AdaptiveEvent::Checked;
+            return;
+        }
+        self.since_redesign = 0;
+        let candidate = match self.acc.estimate() {
+            Ok(c) => c,
+            Err(e) => {
+                self.event = AdaptiveEvent::KeptEstimateFailed(e.to_string());
+                return;
+            }
+        };
+        let cand_rms = Self::rms_error(&candidate, &u, &y, &d).unwrap_or(f64::INFINITY);
+        // NaN counts as worse.
+        if cand_rms.is_nan() || cand_rms > running {
+            self.event = AdaptiveEvent::KeptWorsePrediction {
+                running,
+                candidate: cand_rms,
+            };
+            return;
+        }
+        match GpcGains::new(&candidate, &self.settings.gpc).and_then(|g| self.ctl.with_gains(g)) {
+            Ok(ctl) => {
+                self.ctl = ctl;
+                self.model = candidate;
+                self.baseline_rms = cand_rms;
+                self.last_rms = cand_rms;
+                self.redesigns += 1;
+                self.event = AdaptiveEvent::Redesigned;
+            }
+            Err(e) => self.event = AdaptiveEvent::KeptDesignFailed(e.to_string()),
+        }
+    }
+}

@@ -1,0 +1,198 @@
+//! Adaptive GPC (issue 9): recovery of the prediction error after a sprung-mass step on
+//! the linear quarter car, no redesign from data that are not persistently exciting, and a
+//! bumpless switch of gains.
+
+use faer::Mat;
+use gpc_core::control::{
+    AdaptiveEvent, AdaptiveGpc, AdaptiveSettings, GpcController, GpcGains, GpcSettings, Variant,
+    WarmUp, Weight,
+};
+use gpc_core::{ArxSpec, Experiment, identify};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use ridectl_workspace::{StateSpace, quarter_car};
+
+const P: usize = 4;
+
+fn car(ms: f64) -> StateSpace {
+    quarter_car(ms, 40.0, 16_000.0, 1_000.0, 160_000.0, 0.01, 10)
+}
+
+fn spec() -> ArxSpec {
+    ArxSpec::new(P, 2, 1).disturbances(1)
+}
+
+fn settings() -> GpcSettings {
+    GpcSettings::default()
+        .variant(Variant::Explicit)
+        .horizons(8, 8, 0)
+        .q1(Weight::Diagonal(vec![1.0, 0.0]))
+        .r1_scalar(1e-5)
+        .warm_up(WarmUp::ZeroHistory)
+}
+
+/// A rough random road: leaky random walk, m.
+struct Road {
+    z: f64,
+    rng: ChaCha8Rng,
+}
+
+impl Road {
+    fn next(&mut self) -> f64 {
+        let n = Normal::new(0.0, 0.002).unwrap();
+        self.z = 0.98 * self.z + n.sample(&mut self.rng);
+        self.z
+    }
+}
+
+/// Offline identification on the light car with random actuator forces.
+fn initial_model() -> gpc_core::ArxModel {
+    let plant = car(250.0);
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let mut road = Road {
+        z: 0.0,
+        rng: ChaCha8Rng::seed_from_u64(4),
+    };
+    let n = Normal::new(0.0, 300.0).unwrap();
+    let l = 600;
+    let u = Mat::from_fn(l, 1, |_, _| n.sample(&mut rng));
+    let d = Mat::from_fn(l, 1, |_, _| road.next());
+    let y = plant.simulate(&u, &d);
+    identify(
+        &spec(),
+        &[Experiment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref())],
+    )
+    .unwrap()
+}
+
+#[test]
+fn prediction_error_recovers_within_5_s_after_a_mass_step() {
+    let adaptive = AdaptiveSettings {
+        gpc: settings(),
+        dither_std: 100.0,
+        dither_seed: 9,
+        // 18 regressors (p = 4) need far less memory than the report's 96: 1 s.
+        forgetting: 0.99,
+        ..AdaptiveSettings::default()
+    };
+    let mut ctl = AdaptiveGpc::new(initial_model(), spec(), adaptive).unwrap();
+    let mut plant = car(250.0);
+    let mut x = Mat::<f64>::zeros(4, 1);
+    let mut road = Road {
+        z: 0.0,
+        rng: ChaCha8Rng::seed_from_u64(5),
+    };
+    let (mut y_prev, mut d_prev) = (vec![0.0; 2], vec![0.0]);
+    let step_at = 3000; // 30 s on the light car, then 250 → 400 kg
+    let mut history = Vec::new();
+    let mut redesigns_before = 0;
+    let (mut sensor, noise) = (ChaCha8Rng::seed_from_u64(6), Normal::new(0.0, 1.0).unwrap());
+    for k in 0..step_at + 1500 {
+        if k == step_at {
+            plant = car(400.0);
+            redesigns_before = ctl.redesigns();
+        }
+        let u = ctl.step(&y_prev, &d_prev, &[]).unwrap()[0];
+        let d = road.next();
+        // Sensor noise (0.01 m/s², 0.1 mm) sets the floor the prediction error returns to.
+        y_prev = plant.step(&mut x, &[u], &[d]);
+        y_prev[0] += 0.01 * noise.sample(&mut sensor);
+        y_prev[1] += 1e-4 * noise.sample(&mut sensor);
+        d_prev = vec![d];
+        if matches!(ctl.last_event(), AdaptiveEvent::None) {
+            continue;
+        }
+        history.push((k, ctl.prediction_rms()));
+    }
+    let pre: Vec<f64> = history
+        .iter()
+        .filter(|(k, _)| (step_at - 500..step_at).contains(k))
+        .map(|h| h.1)
+        .collect();
+    let pre = pre.iter().sum::<f64>() / pre.len() as f64;
+    let after: Vec<(usize, f64)> = history
+        .iter()
+        .copied()
+        .filter(|(k, _)| *k >= step_at)
+        .collect();
+    let peak = after.iter().map(|h| h.1).fold(0.0, f64::max);
+    assert!(
+        peak > 2.0 * pre,
+        "the mass step must matter: peak {peak:e} vs pre {pre:e}"
+    );
+    let recovered = after
+        .iter()
+        .skip_while(|h| h.1 <= 2.0 * pre) // before the error has grown
+        .find(|h| h.1 <= 2.0 * pre)
+        .map(|h| h.0 - step_at);
+    let recovered = recovered.expect("the prediction error never came back");
+    assert!(
+        recovered <= 500,
+        "recovered after {} s",
+        recovered as f64 * 0.01
+    );
+    assert!(ctl.redesigns() > redesigns_before);
+    // The adapted model knows the heavier body: the direct force-to-acceleration term
+    // β0 = 1/m_s (outputs: acceleration in m/s²).
+    let b0 = ctl.model().beta(0)[(0, 0)];
+    assert!(
+        (b0 - 1.0 / 400.0).abs() < 0.1 / 400.0,
+        "β0 = {b0}, 1/400 = {}",
+        1.0 / 400.0
+    );
+}
+
+#[test]
+fn no_redesign_from_zero_or_constant_data_and_gains_are_kept() {
+    for level in [0.0, 0.05] {
+        let s = AdaptiveSettings {
+            gpc: settings(),
+            ..AdaptiveSettings::default()
+        };
+        let mut ctl = AdaptiveGpc::new(initial_model(), spec(), s).unwrap();
+        let before = ctl.controller().export().clone();
+        let mut failed = 0;
+        for _ in 0..1000 {
+            // A vehicle at rest on a flat (or constant) road: nothing excites the inputs.
+            ctl.step(&[0.0, 0.0], &[level], &[]).unwrap();
+            ctl.set_applied(&[0.0]).unwrap();
+            match ctl.last_event() {
+                AdaptiveEvent::KeptEstimateFailed(_) => failed += 1,
+                AdaptiveEvent::Redesigned => panic!("redesigned from unexciting data"),
+                _ => {}
+            }
+        }
+        assert_eq!(ctl.redesigns(), 0);
+        assert!(failed >= 4, "{failed} failed redesigns flagged");
+        assert_eq!(ctl.controller().export(), &before, "gains changed");
+    }
+}
+
+#[test]
+fn switching_gains_is_bumpless() {
+    let model = initial_model();
+    let g1 = GpcGains::new(&model, &settings()).unwrap();
+    let g2 = GpcGains::new(&model, &settings().r1_scalar(1e-4)).unwrap();
+    let mut a = GpcController::new(g1);
+    let mut b = GpcController::new(g2.clone());
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let n = Normal::new(0.0, 1.0).unwrap();
+    for _ in 0..20 {
+        let (y, d, u) = (
+            [n.sample(&mut rng), n.sample(&mut rng)],
+            [n.sample(&mut rng)],
+            [n.sample(&mut rng)],
+        );
+        a.step(&y, &d, &[]).unwrap();
+        b.step(&y, &d, &[]).unwrap();
+        a.set_applied(&u).unwrap();
+        b.set_applied(&u).unwrap();
+    }
+    let mut switched = a.with_gains(g2).unwrap();
+    let (y, d) = ([0.3, -0.01], [0.02]);
+    let us = switched.step(&y, &d, &[]).unwrap()[0];
+    let ub = b.step(&y, &d, &[]).unwrap()[0];
+    // The switched controller commands exactly what the new law asks on the same past.
+    assert_eq!(us, ub);
+}
