@@ -109,6 +109,9 @@ pub struct SweepArgs {
     /// Print the experiment (with overrides applied) as TOML and exit.
     #[arg(long)]
     pub print_config: bool,
+    /// Make the GPC variants adaptive (online identification and redesign; `[adaptive]`).
+    #[arg(long)]
+    pub adaptive: bool,
 }
 
 /// Options of `ridectl run`.
@@ -129,6 +132,9 @@ pub struct RunArgs {
     /// Output directory.
     #[arg(long, short, value_name = "DIR", default_value = "ridectl-run")]
     pub out: std::path::PathBuf,
+    /// Make the GPC variants adaptive (online identification and redesign; `[adaptive]`).
+    #[arg(long)]
+    pub adaptive: bool,
 }
 
 /// Options of `ridectl merge`.

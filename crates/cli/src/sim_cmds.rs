@@ -170,8 +170,10 @@ fn print_table(
 
 /// `ridectl sweep`.
 pub fn sweep(a: &SweepArgs, w: &mut dyn Write) -> Result<(), CliError> {
+    let mut e = load(a.config.as_deref())?;
+    e.adaptive.enabled |= a.adaptive;
     let e = apply_overrides(
-        load(a.config.as_deref())?,
+        e,
         a.speeds.as_deref(),
         a.roads.as_deref(),
         a.controllers.as_deref(),
@@ -193,8 +195,10 @@ pub fn sweep(a: &SweepArgs, w: &mut dyn Write) -> Result<(), CliError> {
 pub fn run(a: &RunArgs, w: &mut dyn Write) -> Result<(), CliError> {
     let speeds = [a.speed];
     let roads = a.road.clone().map(|r| vec![r]);
+    let mut e = load(a.config.as_deref())?;
+    e.adaptive.enabled |= a.adaptive;
     let e = apply_overrides(
-        load(a.config.as_deref())?,
+        e,
         Some(&speeds),
         roads.as_deref(),
         a.controllers.as_deref(),

@@ -272,6 +272,9 @@ fn bad_experiment_and_road_files_exit_2_naming_the_problem() {
             "missing.csv",
         ),
         ("[sweep\nroads = 1\n", "line 1"),
+        ("[payload]\nat_s = 5.0\n", "payload.sprung_mass_kg"),
+        ("[road_change]\nat_m = 10.0\n", "road_change"),
+        ("[adaptive]\nforgetting = 1.5\n", "adaptive.forgetting"),
     ];
     for (text, needle) in cases {
         let exp = write_exp(d.path(), text);
@@ -385,6 +388,25 @@ fn run_roads_damper_and_presets_commands() {
     ok(&o);
     let cycles = std::fs::read_to_string(d.path().join("dm/damper_cycles.csv")).unwrap();
     assert_eq!(cycles.lines().count(), 3);
+
+    // Adaptive preview GPC through a payload step and a road change from class C to E.
+    std::fs::write(
+        d.path().join("adapt.toml"),
+        "[sweep]\nroads = [\"c\"]\ncontrollers = [\"gpc-preview\"]\n\
+         [[road]]\nname = \"c\"\niso8608_class = \"C\"\nlength_m = 300.0\n\
+         [[road]]\nname = \"e\"\niso8608_class = \"E\"\nlength_m = 300.0\nseed = 2\n\
+         [road_change]\nat_m = 80.0\nroad = \"e\"\n\
+         [payload]\nat_s = 4.0\nsprung_mass_kg = 5500.0\n",
+    )
+    .unwrap();
+    let o = ridectl(
+        &["run", "-c", "adapt.toml", "--speed", "40", "--adaptive", "-o", "ad"],
+        d.path(),
+    );
+    ok(&o);
+    let rows = summary(&d.path().join("ad"));
+    let j = value(&rows, "c", 40.0, "gpc-preview", "j_y_hat");
+    assert!(j.is_finite() && j < 1.0, "adaptive Ĵ_y = {j}");
 
     let o = ridectl(&["presets"], d.path());
     ok(&o);

@@ -116,6 +116,9 @@ pub struct VehicleSection {
     /// A parameter TOML file (vehicle-dyn's format) instead of a preset, relative to the
     /// experiment file.
     pub params_file: Option<PathBuf>,
+    /// Sprung mass override, kg (pitch and roll inertias scaled with it); none: the
+    /// preset's.
+    pub sprung_mass_kg: Option<f64>,
     /// Control period, s (default 0.01, report).
     pub control_period_s: f64,
     /// RK4 substeps per control period (default 10, i.e. 1 ms).
@@ -128,6 +131,7 @@ impl Default for VehicleSection {
             model: PlantKind::FullCar,
             preset: None,
             params_file: None,
+            sprung_mass_kg: None,
             control_period_s: 0.01,
             substeps: 10,
         }
@@ -170,6 +174,67 @@ impl Default for MrDamperSection {
         Self {
             passive_current_a: 0.0,
             power_loss_at_s: None,
+        }
+    }
+}
+
+/// `[payload]`: a load taken on mid-run (issue 9): at `at_s` the sprung mass and the
+/// pitch and roll inertias step to new values (inertias scaled with the mass unless
+/// given). The vehicle is taken to be at its new static equilibrium with the same
+/// deviation state (the load is set down gently).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PayloadSection {
+    /// Time of the step, s from the start of each run (none: no payload change).
+    pub at_s: Option<f64>,
+    /// Sprung mass after the step, kg.
+    pub sprung_mass_kg: Option<f64>,
+    /// Pitch inertia after the step, kg·m² (default: scaled with the mass).
+    pub pitch_inertia_kgm2: Option<f64>,
+    /// Roll inertia after the step, kg·m² (default: scaled with the mass).
+    pub roll_inertia_kgm2: Option<f64>,
+}
+
+/// `[road_change]`: the road changes mid-run (issue 9), e.g. ISO 8608 class C to E.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RoadChangeSection {
+    /// Distance at which the second road starts, m (none: no change).
+    pub at_m: Option<f64>,
+    /// The road driven from `at_m` on (a built-in or `[[road]]` name).
+    pub road: Option<String>,
+}
+
+/// `[adaptive]`: adaptive GPC (online identification and redesign, issue 9).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AdaptiveSection {
+    /// Make every GPC variant adaptive (default false).
+    pub enabled: bool,
+    /// Forgetting factor λ (default 0.995, a memory of ≈ 2 s at 100 Hz).
+    pub forgetting: f64,
+    /// Samples between scheduled redesigns (default 200).
+    pub redesign_every: usize,
+    /// Samples between prediction checks (default 25).
+    pub check_every: usize,
+    /// Samples of the prediction-check window (default 200).
+    pub window: usize,
+    /// Early redesign at this multiple of the post-redesign prediction error (default 2).
+    pub error_trigger: f64,
+    /// Dither on each actuator, N (default 0: off).
+    pub dither_n: f64,
+}
+
+impl Default for AdaptiveSection {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            forgetting: 0.995,
+            redesign_every: 200,
+            check_every: 25,
+            window: 200,
+            error_trigger: 2.0,
+            dither_n: 0.0,
         }
     }
 }
@@ -375,6 +440,12 @@ pub struct Experiment {
     pub sensors: SensorSection,
     /// Roads defined here.
     pub road: Vec<RoadSection>,
+    /// A payload change mid-run.
+    pub payload: PayloadSection,
+    /// A road change mid-run.
+    pub road_change: RoadChangeSection,
+    /// Adaptive GPC.
+    pub adaptive: AdaptiveSection,
     /// Directory relative paths are resolved against (the experiment file's directory);
     /// not part of the file.
     #[serde(skip)]
@@ -642,6 +713,52 @@ impl Experiment {
         }
         if !(se.road_noise_std_m.is_finite() && se.road_noise_std_m >= 0.0) {
             return Err(self.invalid("sensors.road_noise_std_m", "must be ≥ 0"));
+        }
+
+        for (field, v) in [
+            ("vehicle.sprung_mass_kg", self.vehicle.sprung_mass_kg),
+            ("payload.sprung_mass_kg", self.payload.sprung_mass_kg),
+            (
+                "payload.pitch_inertia_kgm2",
+                self.payload.pitch_inertia_kgm2,
+            ),
+            ("payload.roll_inertia_kgm2", self.payload.roll_inertia_kgm2),
+        ] {
+            if let Some(x) = v {
+                positive_finite(self, field, x)?;
+            }
+        }
+        if let Some(t) = self.payload.at_s {
+            positive_finite(self, "payload.at_s", t)?;
+            if self.payload.sprung_mass_kg.is_none() {
+                return Err(self.invalid("payload.sprung_mass_kg", "give the mass after the step"));
+            }
+        }
+        match (&self.road_change.at_m, &self.road_change.road) {
+            (None, None) => {}
+            (Some(x), Some(r)) => {
+                positive_finite(self, "road_change.at_m", *x)?;
+                if !BUILTIN_ROADS.contains(&r.as_str()) && !self.road.iter().any(|t| &t.name == r) {
+                    return Err(self.invalid("road_change.road", format!("unknown road `{r}`")));
+                }
+            }
+            _ => return Err(self.invalid("road_change", "give both `at_m` and `road`")),
+        }
+        let a = &self.adaptive;
+        if !(a.forgetting > 0.0 && a.forgetting <= 1.0) {
+            return Err(self.invalid("adaptive.forgetting", "must be in (0, 1]"));
+        }
+        if a.redesign_every == 0 || a.check_every == 0 || a.window <= self.gpc.order + 1 {
+            return Err(self.invalid(
+                "adaptive",
+                "redesign_every and check_every must be ≥ 1 and window > order + 1",
+            ));
+        }
+        if !(a.error_trigger.is_finite() && a.error_trigger > 1.0) {
+            return Err(self.invalid("adaptive.error_trigger", "must be > 1"));
+        }
+        if !(a.dither_n.is_finite() && a.dither_n >= 0.0) {
+            return Err(self.invalid("adaptive.dither_n", "must be ≥ 0"));
         }
 
         let mut names = std::collections::BTreeSet::new();

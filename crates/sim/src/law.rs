@@ -5,8 +5,9 @@ use crate::error::SimError;
 use crate::identification::IdentifiedModels;
 use gpc_core::ArxModel;
 use gpc_core::control::{
-    BilinearGpc, BilinearSettings, ConstrainedGpc, ConstraintSettings, GpcController, GpcGains,
-    GpcSettings, Horizons, Passivity, PassivityMode, Variant, Weight,
+    AdaptiveGpc, AdaptiveSettings, BilinearGpc, BilinearSettings, ConstrainedGpc,
+    ConstraintSettings, GpcController, GpcGains, GpcSettings, Horizons, Passivity, PassivityMode,
+    Variant, Weight,
 };
 
 /// A designed controller, ready to be instantiated for a run.
@@ -22,6 +23,8 @@ pub enum Design {
     Constrained(Box<GpcGains>, Box<ConstraintSettings>),
     /// Bilinear GPC commanding MR coil currents.
     Bilinear(Box<BilinearGpc>),
+    /// Adaptive linear GPC (online identification and redesign).
+    Adaptive(Box<AdaptiveGpc>),
 }
 
 /// A controller running in one run.
@@ -37,6 +40,8 @@ pub enum Law {
     Constrained(Box<ConstrainedGpc>),
     /// Bilinear GPC (outputs: sensors then stroke velocities; command: coil currents, A).
     Bilinear(Box<BilinearGpc>),
+    /// Adaptive linear GPC.
+    Adaptive(Box<AdaptiveGpc>),
 }
 
 /// bGPC's default current weight R1, per A² (when `[controller.bgpc] r1` is not given):
@@ -76,11 +81,59 @@ fn gains(
     })
 }
 
-/// Designs a controller from the identified models.
+/// Designs a controller from the identified models (adaptive GPC variants when
+/// `[adaptive] enabled`).
 ///
 /// # Errors
 /// The GPC design fails (e.g. an ill-posed weight).
-pub fn design<'a>(
+pub fn design(
+    e: &Experiment,
+    c: ControllerKind,
+    models: Option<&IdentifiedModels>,
+    skyhook: &[f64],
+    semi_active_bounds: Option<Passivity>,
+) -> Result<Design, SimError> {
+    let d = design_fixed(e, c, models, skyhook, semi_active_bounds)?;
+    let variant = match c {
+        ControllerKind::GpcImplicit => Variant::Implicit,
+        ControllerKind::GpcExplicit => Variant::Explicit,
+        ControllerKind::GpcPreview => Variant::Preview,
+        _ => return Ok(d),
+    };
+    if !e.adaptive.enabled {
+        return Ok(d);
+    }
+    let Some(m) = models else { return Ok(d) };
+    let model = if variant == Variant::Implicit {
+        &m.implicit
+    } else {
+        &m.with_disturbance
+    };
+    let a = &e.adaptive;
+    let mut spec = gpc_core::ArxSpec::new(model.order(), model.n_outputs(), model.n_controls());
+    if variant != Variant::Implicit {
+        spec = spec.disturbances(model.n_disturbances());
+    }
+    let settings = AdaptiveSettings {
+        gpc: gpc_settings(&e.gpc_for(c), variant),
+        forgetting: a.forgetting,
+        redesign_every: a.redesign_every,
+        check_every: a.check_every,
+        window: a.window,
+        error_trigger: a.error_trigger,
+        dither_std: a.dither_n,
+        dither_seed: e.identification.seed,
+    };
+    let ctl =
+        AdaptiveGpc::new(model.clone(), spec, settings).map_err(|source| SimError::Control {
+            controller: c.name().to_owned(),
+            source,
+        })?;
+    Ok(Design::Adaptive(Box::new(ctl)))
+}
+
+/// Designs the fixed-gain controller.
+fn design_fixed<'a>(
     e: &Experiment,
     c: ControllerKind,
     models: Option<&'a IdentifiedModels>,
@@ -169,6 +222,7 @@ impl Design {
                 b.reset();
                 Law::Bilinear(b)
             }
+            Design::Adaptive(a) => Law::Adaptive(a.clone()),
             Design::Constrained(g, s) => Law::Constrained(Box::new(
                 ConstrainedGpc::new((**g).clone(), (**s).clone()).map_err(|source| {
                     SimError::Control {
@@ -185,6 +239,7 @@ impl Design {
     pub fn preview_steps(&self) -> usize {
         match self {
             Design::Gpc(g) => g.export().preview,
+            Design::Adaptive(a) => a.controller().export().preview,
             Design::Constrained(g, _) => g.preview(),
             _ => 0,
         }

@@ -20,6 +20,8 @@ pub enum Road {
     Flat,
     /// A tabulated road (CSV file, ISO 8608 or the Perryman 3 surrogate).
     Table(Arc<TabulatedRoad>),
+    /// One road up to `at_m`, another from there on (a terrain change mid-run).
+    Spliced(Arc<(Road, Road)>, f64),
 }
 
 impl RoadProfile for Road {
@@ -30,6 +32,13 @@ impl RoadProfile for Road {
             Road::Curb(r) => r.height_m(track, x_m),
             Road::Flat => 0.0,
             Road::Table(r) => r.height_m(track, x_m),
+            Road::Spliced(r, at) => {
+                if x_m < *at {
+                    r.0.height_m(track, x_m)
+                } else {
+                    r.1.height_m(track, x_m)
+                }
+            }
         }
     }
     #[inline]
@@ -39,6 +48,13 @@ impl RoadProfile for Road {
             Road::Curb(r) => r.slope(track, x_m),
             Road::Flat => FlatRoad.slope(track, x_m),
             Road::Table(r) => r.slope(track, x_m),
+            Road::Spliced(r, at) => {
+                if x_m < *at {
+                    r.0.slope(track, x_m)
+                } else {
+                    r.1.slope(track, x_m)
+                }
+            }
         }
     }
     #[inline]
@@ -48,6 +64,13 @@ impl RoadProfile for Road {
             Road::Curb(r) => r.height_and_slope(track, x_m),
             Road::Flat => (0.0, 0.0),
             Road::Table(r) => r.height_and_slope(track, x_m),
+            Road::Spliced(r, at) => {
+                if x_m < *at {
+                    r.0.height_and_slope(track, x_m)
+                } else {
+                    r.1.height_and_slope(track, x_m)
+                }
+            }
         }
     }
 }
@@ -58,6 +81,7 @@ impl Road {
     pub fn length_m(&self) -> Option<f64> {
         match self {
             Road::Table(t) => t.distances_m().last().copied(),
+            Road::Spliced(r, _) => r.1.length_m(),
             _ => None,
         }
     }
@@ -345,6 +369,41 @@ mod tests {
         let rms = rms_heights_m(&r, 250.0, 0.001);
         let expect = (0.01 / 2.0 * 220.0 / 250.0f64).sqrt();
         assert!((rms[0] - expect).abs() < 1e-4, "{} vs {expect}", rms[0]);
+    }
+
+    #[test]
+    fn spliced_road_switches_at_its_distance() {
+        let c = Road::Table(Arc::new(
+            Iso8608Params::class(RoadClass::C, 250.0, 1)
+                .generate()
+                .unwrap(),
+        ));
+        let e = Road::Table(Arc::new(
+            Iso8608Params::class(RoadClass::E, 250.0, 2)
+                .generate()
+                .unwrap(),
+        ));
+        let s = Road::Spliced(Arc::new((c.clone(), e.clone())), 100.0);
+        for x in [0.0, 50.0, 99.9] {
+            assert_eq!(s.height_m(Track::Left, x), c.height_m(Track::Left, x));
+        }
+        for x in [100.0, 150.0, 240.0] {
+            assert_eq!(
+                s.height_and_slope(Track::Right, x),
+                e.height_and_slope(Track::Right, x)
+            );
+        }
+        // Class E is 16× the PSD of class C: 4× the RMS.
+        let tail = |r: &Road, a: f64| {
+            let n = 2000;
+            ((0..n)
+                .map(|i| r.height_m(Track::Left, a + i as f64 * 0.05).powi(2))
+                .sum::<f64>()
+                / n as f64)
+                .sqrt()
+        };
+        let ratio = tail(&s, 140.0) / tail(&s, 0.0);
+        assert!(ratio > 2.5 && ratio < 6.0, "{ratio}");
     }
 
     #[test]

@@ -104,11 +104,47 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
         .map(|t| (t / dt).round() as usize);
 
     let mut trace = Trace::new(&label, dt, n, m, nc);
-    let p = plant.as_plant_mut();
+    // A payload step rebuilds the plant (same deviation state) at its step; the new plant's
+    // clock starts at 0, so it drives the road from where the old one was.
+    let payload = match (e.payload.at_s, e.payload.sprung_mass_kg) {
+        (Some(at), Some(m_kg)) => Some((
+            (at / dt).round() as usize,
+            vehicle.params.with_sprung_mass(
+                m_kg,
+                e.payload.pitch_inertia_kgm2,
+                e.payload.roll_inertia_kgm2,
+            ),
+        )),
+        _ => None,
+    };
+    let mut plant_inputs = inputs.clone();
+    let mut t0 = 0.0;
     // Road heights under the tires at t_k (carried over from the end of the previous step).
-    let mut z_now = inputs.heights_m(p.time_s());
+    let mut z_now = inputs.heights_m(0.0);
     for k in 0..n {
-        let t = p.time_s();
+        if let Some((at, params)) = &payload
+            && k == *at
+        {
+            let x = plant.as_plant().state().to_vec();
+            let mut next = vehicle.plant_of(params, semi_active).map_err(|source| {
+                SimError::Config(crate::error::ConfigError::Vehicle {
+                    file: e.source.clone(),
+                    source: Box::new(source),
+                })
+            })?;
+            next.as_plant_mut()
+                .set_state(&x)
+                .map_err(|source| SimError::Step {
+                    run: label.clone(),
+                    time_s: k as f64 * dt,
+                    source,
+                })?;
+            plant = next;
+            t0 = k as f64 * dt;
+            plant_inputs = inputs.clone().starting_at(speed * t0);
+        }
+        let p = plant.as_plant_mut();
+        let t = t0 + p.time_s();
         // Measurements at t_k (the controller's y(k−1), d(k−1)).
         vehicle.sensors.measure(&*p, &mut y_true)?;
         sensing.outputs(&y_true, &mut y_meas);
@@ -131,6 +167,16 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
                     let vb = p.quantity(Quantity::BodyVelocityAtCorner(c)).unwrap_or(0.0);
                     wanted[c] = -c_sky[c] * vb;
                 }
+            }
+            Law::Adaptive(a) => {
+                let rd = a.controller().export().n_disturbances;
+                let u = a
+                    .step(&y_meas, gpc_d(rd, &d_prev), &preview)
+                    .map_err(|source| SimError::Control {
+                        controller: label.clone(),
+                        source,
+                    })?;
+                wanted.copy_from_slice(u);
             }
             Law::Gpc(g) => {
                 let u = g
@@ -192,6 +238,7 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
             Law::Gpc(g) => g.set_applied(&force),
             Law::Constrained(g) => g.set_applied(&force),
             Law::Bilinear(b) => b.set_applied(&force),
+            Law::Adaptive(a) => a.set_applied(&force),
             _ => Ok(()),
         }
         .map_err(|source| SimError::Control {
@@ -205,9 +252,9 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
             for (s, el) in slots.iter_mut().zip(elements.iter_mut()) {
                 *s = Some(el);
             }
-            p.step(&inputs, &[0.0; 4][..nc], &mut slots[..nc])
+            p.step(&plant_inputs, &[0.0; 4][..nc], &mut slots[..nc])
         } else {
-            p.step(&inputs, &force, &mut [])
+            p.step(&plant_inputs, &force, &mut [])
         };
         step.map_err(|source| SimError::Step {
             run: label.clone(),
@@ -221,13 +268,14 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
         if !accel.is_finite() || accel.abs() > 1e4 {
             return Err(SimError::Diverged {
                 run: label,
-                time_s: p.time_s(),
+                time_s: t0 + p.time_s(),
                 what: format!("body acceleration {accel:e} m/s²"),
             });
         }
-        let z_end = inputs.heights_m(p.time_s());
+        let t_end = t0 + p.time_s();
+        let z_end = inputs.heights_m(t_end);
         z_now = z_end;
-        let rec = trace.push_step(p.time_s());
+        let rec = trace.push_step(t_end);
         rec.outputs.copy_from_slice(&y_true);
         *rec.body_accel_mps2 = accel;
         *rec.pitch_rad = p.quantity(Quantity::Pitch).unwrap_or(0.0);
@@ -248,6 +296,7 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
             rec.current_a[c] = elements.get(c).map_or(0.0, MrElement::current_a);
         }
     }
+    let p = plant.as_plant();
     for c in 0..nc {
         trace.static_wheel_load_n[c] = p.static_wheel_load_n(c).unwrap_or(f64::NAN);
     }

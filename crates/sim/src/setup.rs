@@ -61,7 +61,12 @@ impl Setup {
         let needed = e.sweep.run_length_m + vmax * dt * (e.gpc.hd + 2) as f64;
         let mut road_map = BTreeMap::new();
         for name in &e.sweep.roads {
-            road_map.insert(name.clone(), roads::build(e, name, needed)?);
+            let mut road = roads::build(e, name, needed)?;
+            if let (Some(at), Some(next)) = (e.road_change.at_m, &e.road_change.road) {
+                let second = roads::build(e, next, needed)?;
+                road = Road::Spliced(Arc::new((road, second)), at);
+            }
+            road_map.insert(name.clone(), road);
         }
         let controllers = e.controllers();
         let models = if controllers.iter().any(|c| c.is_gpc()) {

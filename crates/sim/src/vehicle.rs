@@ -17,6 +17,34 @@ pub enum VehicleParams {
     Quarter(QuarterCarParams),
 }
 
+impl VehicleParams {
+    /// The same vehicle with sprung mass `m_kg`; the pitch and roll inertias (full car)
+    /// are the given ones or scaled with the mass (a payload spread like the body).
+    #[must_use]
+    pub fn with_sprung_mass(
+        &self,
+        m_kg: f64,
+        pitch_kgm2: Option<f64>,
+        roll_kgm2: Option<f64>,
+    ) -> Self {
+        match self {
+            VehicleParams::Full(p) => {
+                let mut q = p.clone();
+                let r = m_kg / p.sprung_mass_kg;
+                q.sprung_mass_kg = m_kg;
+                q.pitch_inertia_kgm2 = pitch_kgm2.unwrap_or(p.pitch_inertia_kgm2 * r);
+                q.roll_inertia_kgm2 = roll_kgm2.unwrap_or(p.roll_inertia_kgm2 * r);
+                VehicleParams::Full(q)
+            }
+            VehicleParams::Quarter(p) => {
+                let mut q = p.clone();
+                q.sprung_mass_kg = m_kg;
+                VehicleParams::Quarter(q)
+            }
+        }
+    }
+}
+
 /// A plant of either model (static dispatch in the hot loop).
 /// One plant per run, built once and stepped in place: the size difference does not
 /// matter, and boxing would add an indirection to every step.
@@ -91,6 +119,10 @@ impl Vehicle {
                 },
             ),
         };
+        let params = match v.sprung_mass_kg {
+            Some(m) => params.with_sprung_mass(m, None, None),
+            None => params,
+        };
         let integrator = Integrator::new(v.control_period_s, v.substeps).map_err(verr)?;
         let sensors = match v.model {
             PlantKind::FullCar => SensorModel::default(),
@@ -127,7 +159,20 @@ impl Vehicle {
     /// # Errors
     /// Invalid parameters (already validated, so only if they were changed by hand).
     pub fn plant(&self, semi_active: bool) -> Result<AnyPlant, vehicle_dyn::ParamError> {
-        Ok(match &self.params {
+        self.plant_of(&self.params, semi_active)
+    }
+
+    /// A fresh plant of `params` (e.g. after a payload change) with this vehicle's
+    /// integrator.
+    ///
+    /// # Errors
+    /// Invalid parameters.
+    pub fn plant_of(
+        &self,
+        params: &VehicleParams,
+        semi_active: bool,
+    ) -> Result<AnyPlant, vehicle_dyn::ParamError> {
+        Ok(match params {
             VehicleParams::Full(p) => {
                 let p = if semi_active {
                     without_dampers_full(p)
