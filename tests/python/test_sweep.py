@@ -84,3 +84,17 @@ def test_reproduce_returns_the_claims_table(tmp_path):
 
     written = json.loads((tmp_path / "report" / "claims.json").read_text())["claims"]
     assert [c["verdict"] for c in written] == [c["verdict"] for c in claims]
+
+
+def test_adaptive_sweep_with_payload_step(tmp_path):
+    exp = tmp_path / "payload.toml"
+    exp.write_text(
+        '[sweep]\nroads = ["perryman3"]\ncontrollers = ["gpc-preview"]\n'
+        "[payload]\nat_s = 4.0\nsprung_mass_kg = 5500.0\n"
+    )
+    fixed = ridectl.sweep(exp, speeds_kmh=[40])
+    adapted = ridectl.sweep(exp, speeds_kmh=[40], adaptive=True)
+    # Same open loop; the adaptive law commands something else and still controls.
+    assert fixed["j_y"][0] == adapted["j_y"][0]
+    assert adapted["j_y_hat"][1] != fixed["j_y_hat"][1]
+    assert 0.0 < adapted["j_y_hat"][1] < 1.0

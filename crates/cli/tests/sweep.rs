@@ -400,7 +400,16 @@ fn run_roads_damper_and_presets_commands() {
     )
     .unwrap();
     let o = ridectl(
-        &["run", "-c", "adapt.toml", "--speed", "40", "--adaptive", "-o", "ad"],
+        &[
+            "run",
+            "-c",
+            "adapt.toml",
+            "--speed",
+            "40",
+            "--adaptive",
+            "-o",
+            "ad",
+        ],
         d.path(),
     );
     ok(&o);

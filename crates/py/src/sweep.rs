@@ -15,9 +15,10 @@ fn sim_err(e: impl std::fmt::Display) -> PyErr {
 /// Runs a speed sweep (the CLI's `ridectl sweep`) and returns its summary: a dict from
 /// every `summary.csv` column to a numpy float64 array (road and controller as lists of
 /// str; an empty effectiveness, the open loop's, as NaN). With `out`, also writes every
-/// file `ridectl sweep --out` writes (summary, MCAP log, plots) there.
+/// file `ridectl sweep --out` writes (summary, MCAP log, plots) there. `adaptive` makes the
+/// GPC variants adaptive (as `[adaptive] enabled`).
 #[pyfunction]
-#[pyo3(signature = (config=None, *, out=None, speeds_kmh=None, roads=None, controllers=None, log_speeds_kmh=None, threads=0))]
+#[pyo3(signature = (config=None, *, out=None, speeds_kmh=None, roads=None, controllers=None, log_speeds_kmh=None, threads=0, adaptive=false))]
 #[allow(clippy::too_many_arguments)]
 fn sweep<'py>(
     py: Python<'py>,
@@ -28,6 +29,7 @@ fn sweep<'py>(
     controllers: Option<Vec<String>>,
     log_speeds_kmh: Option<Vec<f64>>,
     threads: usize,
+    adaptive: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let mut e = match &config {
         Some(p) => Experiment::from_path(p).map_err(sim_err)?,
@@ -51,6 +53,7 @@ fn sweep<'py>(
     if let Some(l) = log_speeds_kmh {
         e.sweep.log_speeds_kmh = l;
     }
+    e.adaptive.enabled |= adaptive;
     e.validate().map_err(sim_err)?;
     let rows = py
         .detach(|| -> Result<Vec<sim::summary::SummaryRow>, sim::SimError> {

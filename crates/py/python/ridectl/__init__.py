@@ -144,6 +144,7 @@ def sweep(
     controllers: Any = None,
     log_speeds_kmh: Any = None,
     threads: int = 0,
+    adaptive: bool = False,
     frame: bool = False,
 ) -> Any:
     """Run a closed-loop speed sweep, as ``ridectl sweep`` does.
@@ -153,7 +154,9 @@ def sweep(
     from every ``summary.csv`` column to a numpy float64 array (``road`` and ``controller``
     as lists of str; the open loop's empty effectiveness as NaN), or with ``frame=True`` a
     pandas DataFrame of the same columns (pandas is optional and imported only then). With
-    ``out`` every file ``ridectl sweep --out`` writes is written there too. Runs without
+    ``out`` every file ``ridectl sweep --out`` writes is written there too. ``adaptive=True``
+    makes the GPC variants adaptive (experiment files also take ``[payload]`` and
+    ``[road_change]`` for mid-run changes; docs/adaptive.md). Runs without
     the GIL; raises :class:`SimulationError` for a bad experiment, naming the field.
     """
     result = _sweep(
@@ -164,6 +167,7 @@ def sweep(
         controllers=controllers,
         log_speeds_kmh=log_speeds_kmh,
         threads=threads,
+        adaptive=adaptive,
     )
     if not frame:
         return result

@@ -398,6 +398,7 @@ def sweep(
     controllers: Sequence[str] | None = None,
     log_speeds_kmh: Sequence[float] | None = None,
     threads: int = 0,
+    adaptive: bool = False,
 ) -> dict[str, Any]:
     """Run a speed sweep (``ridectl sweep``): the summary as a dict of column -> numpy array
     (``road`` and ``controller`` as lists of str); with ``out``, write every output file."""
