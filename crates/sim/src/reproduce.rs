@@ -367,7 +367,7 @@ pub fn reproduce(opts: &ReproduceOptions, out: &Path) -> Result<Reproduction, Si
     claims.push(claim(
         "explicit-equals-preview",
         "Sine and Perryman 3: explicit and preview GPC have about the same response and force",
-        format!("mean |Ĵ_explicit − Ĵ_preview| / Ĵ_preview = {:.0} %, mean force ratio explicit/preview = {fr:.2}", 100.0 * d),
+        format!("mean abs(Ĵ_explicit − Ĵ_preview) / Ĵ_preview = {:.0} %, mean force ratio explicit/preview = {fr:.2}", 100.0 * d),
         d < 0.2 && (0.8..=1.25).contains(&fr),
         "within 20 % in response and force",
         "explicit sets future road heights to zero (decision 1), so on a road that does not return to zero within the horizon it predicts a spurious disturbance; preview does not",
