@@ -208,6 +208,33 @@ pub(crate) fn fill_slot(layout: &Layout, exp: &Experiment<'_>, k: usize, slot: &
     }
 }
 
+/// The divisor of a channel whose RMS is `rms`: the power of two nearest to it, so that the
+/// scaling is exact in floating point (no rounding in `v / s` or in unscaling the
+/// coefficients) while still bringing every channel within a factor √2 of unit RMS, which
+/// is all the conditioning of the Gram needs. An all-zero channel keeps scale 1: the
+/// excitation check names it if it matters.
+pub(crate) fn channel_scale(enabled: bool, rms: f64) -> f64 {
+    if !(enabled && rms > 0.0 && rms.is_finite()) {
+        return 1.0;
+    }
+    let k = (rms.log2().round() as i64).clamp(-1022, 1023);
+    f64::from_bits(((k + 1023) as u64) << 52)
+}
+
+/// The measured columns of one experiment in slot order `[u, d, y]` (the bilinear products
+/// `w` are formed from them).
+fn source_columns<'e>(
+    layout: &Layout,
+    exp: &Experiment<'e>,
+) -> impl Iterator<Item = faer::ColRef<'e, f64>> + 'e {
+    let (u, y, d) = (exp.u, exp.y, exp.d);
+    let rd = if d.is_some() { layout.rd } else { 0 };
+    (0..layout.rc)
+        .map(move |c| u.col(c))
+        .chain((0..rd).map(move |c| d.map_or(u.col(0), |d| d.col(c))))
+        .chain((0..layout.m).map(move |a| y.col(a)))
+}
+
 /// Validates the experiments and builds the interleaved, centred, scaled buffer.
 pub(crate) fn prepare(
     spec: &ArxSpec,
@@ -236,42 +263,123 @@ pub(crate) fn prepare(
         });
     }
     let nc = layout.nc;
-    let mut z = vec![0.0; samples * nc];
-    let mut segments = Vec::with_capacity(experiments.len());
-    let mut start = 0;
+    let (rc, rd, m) = (layout.rc, layout.rd, layout.m);
+    let mc = layout.coupling.len();
+    let w0 = rc + rd + m;
+    // Per-channel statistics first, from the source columns (contiguous reads), so that the
+    // interleaved buffer is written once, already centred and scaled: at L = 1e5 the buffer
+    // is ~9 MB and every extra pass over it costs more than the arithmetic.
+    let mut sum = vec![0.0; nc];
+    let mut sum_sq = vec![0.0; nc];
     for (i, exp) in experiments.iter().enumerate() {
-        // Column by column (each source column is read in order, whatever its stride),
-        // checking finiteness on the way; the exact location is found only on error.
-        let seg = &mut z[start * nc..(start + exp.len()) * nc];
         let mut finite = true;
-        let (rc, rd, m) = (layout.rc, layout.rd, layout.m);
-        let mut copy = |col: faer::ColRef<'_, f64>, c: usize| {
-            for (k, &v) in col.iter().enumerate() {
-                finite &= v.is_finite();
-                seg[k * nc + c] = v;
+        for (c, col) in source_columns(layout, exp).enumerate() {
+            let (mut s1, mut s2) = (0.0, 0.0);
+            match col.try_as_col_major() {
+                Some(c) => {
+                    // Four partial sums: one running sum is bound by the add latency.
+                    let c = c.as_slice();
+                    let (mut a1, mut a2) = ([0.0; 4], [0.0; 4]);
+                    let mut chunks = c.chunks_exact(4);
+                    for q in &mut chunks {
+                        for i in 0..4 {
+                            finite &= q[i].is_finite();
+                            a1[i] += q[i];
+                            a2[i] += q[i] * q[i];
+                        }
+                    }
+                    for &v in chunks.remainder() {
+                        finite &= v.is_finite();
+                        s1 += v;
+                        s2 += v * v;
+                    }
+                    s1 += (a1[0] + a1[1]) + (a1[2] + a1[3]);
+                    s2 += (a2[0] + a2[1]) + (a2[2] + a2[3]);
+                }
+                None => {
+                    for &v in col.iter() {
+                        finite &= v.is_finite();
+                        s1 += v;
+                        s2 += v * v;
+                    }
+                }
             }
-        };
-        for c in 0..rc {
-            copy(exp.u.col(c), c);
-        }
-        if let Some(d) = exp.d {
-            for c in 0..rd {
-                copy(d.col(c), rc + c);
-            }
-        }
-        for a in 0..m {
-            copy(exp.y.col(a), rc + rd + a);
+            sum[c] += s1;
+            sum_sq[c] += s2;
         }
         if !finite {
             check_finite(i, exp)?;
         }
-        let mc = layout.coupling.len();
-        if mc > 0 {
-            let w0 = rc + rd + m;
-            for slot in seg.chunks_exact_mut(nc) {
+        for k in 0..if mc > 0 { exp.len() } else { 0 } {
+            for j in 0..rc {
+                for (q, &o) in layout.coupling.iter().enumerate() {
+                    let v = exp.u[(k, j)] * exp.y[(k, o)];
+                    sum[w0 + j * mc + q] += v;
+                    sum_sq[w0 + j * mc + q] += v * v;
+                }
+            }
+        }
+    }
+    let mut mean = vec![0.0; nc];
+    let mut scale = sum_sq;
+    if spec.remove_mean {
+        for (mu, s1) in mean.iter_mut().zip(&sum) {
+            *mu = s1 / samples as f64;
+        }
+        // Sums of squares about the mean from a second pass: Σv² − Lμ² cancels when the
+        // mean dominates.
+        scale.fill(0.0);
+        for exp in experiments {
+            for (c, col) in source_columns(layout, exp).enumerate() {
+                let mu = mean[c];
+                scale[c] += col.iter().map(|v| (v - mu) * (v - mu)).sum::<f64>();
+            }
+            for k in 0..exp.len() {
                 for j in 0..rc {
                     for (q, &o) in layout.coupling.iter().enumerate() {
-                        slot[w0 + j * mc + q] = slot[j] * slot[rc + rd + o];
+                        let c = w0 + j * mc + q;
+                        let v = exp.u[(k, j)] * exp.y[(k, o)] - mean[c];
+                        scale[c] += v * v;
+                    }
+                }
+            }
+        }
+    }
+    for s in &mut scale {
+        *s = channel_scale(spec.scale_channels, (*s / samples as f64).sqrt());
+    }
+    let mut z = vec![0.0; samples * nc];
+    let mut segments = Vec::with_capacity(experiments.len());
+    let mut start = 0;
+    // Blocks of rows, so that each source column is read in order while the block of the
+    // interleaved buffer being written stays in L1.
+    const BLOCK: usize = 256;
+    for exp in experiments {
+        let seg = &mut z[start * nc..(start + exp.len()) * nc];
+        for (b, chunk) in seg.chunks_mut(BLOCK * nc).enumerate() {
+            let k0 = b * BLOCK;
+            for (c, col) in source_columns(layout, exp).enumerate() {
+                // A power of two: multiplying by its inverse is exact.
+                let (mu, s) = (mean[c], 1.0 / scale[c]);
+                let col = col.subrows(k0, chunk.len() / nc);
+                let slots = chunk.chunks_exact_mut(nc);
+                match col.try_as_col_major() {
+                    Some(col) => slots
+                        .zip(col.as_slice())
+                        .for_each(|(slot, v)| slot[c] = (v - mu) * s),
+                    None => slots
+                        .zip(col.iter())
+                        .for_each(|(slot, v)| slot[c] = (v - mu) * s),
+                }
+            }
+            if mc > 0 {
+                for (i, slot) in chunk.chunks_exact_mut(nc).enumerate() {
+                    let k = k0 + i;
+                    for j in 0..rc {
+                        for (q, &o) in layout.coupling.iter().enumerate() {
+                            let c = w0 + j * mc + q;
+                            slot[c] = (exp.u[(k, j)] * exp.y[(k, o)] - mean[c]) / scale[c];
+                        }
                     }
                 }
             }
@@ -279,41 +387,33 @@ pub(crate) fn prepare(
         segments.push((start, exp.len()));
         start += exp.len();
     }
-    let mut mean = vec![0.0; nc];
-    if spec.remove_mean {
-        for row in z.chunks_exact(nc) {
-            for (mu, v) in mean.iter_mut().zip(row) {
-                *mu += v;
-            }
-        }
-        for mu in &mut mean {
-            *mu /= samples as f64;
-        }
-    }
-    let mut scale = vec![0.0; nc];
-    for row in z.chunks_exact(nc) {
-        for ((s, v), mu) in scale.iter_mut().zip(row).zip(&mean) {
-            *s += (v - mu) * (v - mu);
-        }
-    }
-    for s in &mut scale {
-        let rms = (*s / samples as f64).sqrt();
-        // An all-zero channel keeps scale 1; the excitation check names it if it matters.
-        *s = if spec.scale_channels && rms > 0.0 {
-            rms
-        } else {
-            1.0
-        };
-    }
-    for row in z.chunks_exact_mut(nc) {
-        for ((v, mu), s) in row.iter_mut().zip(&mean).zip(&scale) {
-            *v = (*v - mu) / s;
-        }
-    }
     Ok(Prepared {
         z,
         segments,
         scale,
         mean,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::channel_scale;
+
+    #[test]
+    fn channel_scale_is_the_nearest_power_of_two() {
+        for rms in [1e-300, 3.1e-7, 0.7, 1.0, 1.41, 1.42, 3.0, 2.5e4, 1e300] {
+            let s = channel_scale(true, rms);
+            // A power of two has an all-zero mantissa and divides exactly.
+            assert_eq!(s.to_bits() & ((1u64 << 52) - 1), 0, "{rms}");
+            let ratio = rms / s;
+            assert!(
+                (std::f64::consts::FRAC_1_SQRT_2..=std::f64::consts::SQRT_2).contains(&ratio),
+                "{rms}: {s}"
+            );
+            assert_eq!((rms / s) * s, rms);
+        }
+        assert_eq!(channel_scale(true, 0.0), 1.0);
+        assert_eq!(channel_scale(false, 3.0), 1.0);
+        assert_eq!(channel_scale(true, f64::NAN), 1.0);
+    }
 }

@@ -23,7 +23,7 @@ pub(crate) fn xt_view(z_segment: &[f64], nc: usize, p: usize) -> MatRef<'_, f64>
 
 /// Adds one experiment's Gram matrix to `gram` (`n_ext × n_ext` column-major, both
 /// triangles) and its
-/// window sums `Σ_k x(k)` to `sums`. `base` is scratch of size `n_c × n_ext`.
+/// window sums `Σ_k x(k)` to `sums`. `base` is scratch of size `n_ext × n_c`.
 pub(crate) fn accumulate(
     z_segment: &[f64],
     nc: usize,
@@ -36,12 +36,13 @@ pub(crate) fn accumulate(
     let len = z_segment.len() / nc;
     let windows = len - p;
     let xt = xt_view(z_segment, nc, p);
-    // Newest block row: base[c1, (b2, c2)] = Σ_k z_c1(k'+p) z_c2(k'+b2).
+    // Newest block column: base[(b2, c2), c1] = Σ_k z_c2(k'+b2) z_c1(k'+p). This
+    // orientation (tall result) suits faer's microkernels better than the wide block row.
     matmul(
         base.rb_mut(),
         Accum::Replace,
-        xt.subrows(p * nc, nc),
-        xt.transpose(),
+        xt,
+        xt.subrows(p * nc, nc).transpose(),
         1.0,
         Par::Seq,
     );
@@ -55,7 +56,7 @@ pub(crate) fn accumulate(
     for delta in 0..=p {
         for c2 in 0..nc {
             for c1 in 0..nc {
-                e[c1 + c2 * nc] = base[(c1, (p - delta) * nc + c2)];
+                e[c1 + c2 * nc] = base[((p - delta) * nc + c2, c1)];
             }
         }
         if delta == 0 {
@@ -101,9 +102,15 @@ pub(crate) fn accumulate(
             }
         }
     }
-    // Window sums Σ_{k'} z_c(k'+b) from one running sum per channel.
-    for c in 0..nc {
-        let mut s: f64 = (0..windows).map(|k| z(k + p, c)).sum();
+    // Window sums Σ_{k'} z_c(k'+b) from one running sum per channel, seeded by a single
+    // row-major pass (a pass per channel would stream the whole buffer n_c times).
+    let mut s = vec![0.0; nc];
+    for r in z_segment[p * nc..].chunks_exact(nc) {
+        for (acc, v) in s.iter_mut().zip(r) {
+            *acc += v;
+        }
+    }
+    for (c, mut s) in s.into_iter().enumerate() {
         for b in (0..=p).rev() {
             sums[b * nc + c] += s;
             if b > 0 {

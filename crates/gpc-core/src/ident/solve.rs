@@ -83,20 +83,34 @@ pub(crate) fn normal_equations(
     let n = reg.len();
     let mut a = Mat::<f64>::zeros(n, n);
     for (j, &ej) in reg.iter().enumerate() {
-        let src = gram.col(ej);
+        let src = gram
+            .col(ej)
+            .try_as_col_major()
+            .expect("contiguous Gram")
+            .as_slice();
         let shift = weight * reg_mean[j];
         let dst = a.col_as_slice_mut(j);
-        for (i, &ei) in reg.iter().enumerate() {
-            dst[i] = src[ei] - shift * reg_mean[i];
+        if centre {
+            for ((d, &ei), mu) in dst.iter_mut().zip(reg).zip(&reg_mean) {
+                *d = src[ei] - shift * mu;
+            }
+        } else {
+            for (d, &ei) in dst.iter_mut().zip(reg) {
+                *d = src[ei];
+            }
         }
     }
     let mut b = Mat::<f64>::zeros(n, tgt.len());
     for (t, &et) in tgt.iter().enumerate() {
-        let src = gram.col(et);
+        let src = gram
+            .col(et)
+            .try_as_col_major()
+            .expect("contiguous Gram")
+            .as_slice();
         let shift = weight * tgt_mean[t];
         let dst = b.col_as_slice_mut(t);
-        for (i, &ei) in reg.iter().enumerate() {
-            dst[i] = src[ei] - shift * reg_mean[i];
+        for ((d, &ei), mu) in dst.iter_mut().zip(reg).zip(&reg_mean) {
+            *d = src[ei] - shift * mu;
         }
     }
     let yy: Vec<f64> = tgt
@@ -123,31 +137,35 @@ pub(crate) fn normal_equations(
 
 /// Cholesky factor of `a + shift·I` (lower triangle), or `None` if not positive definite.
 pub(crate) fn cholesky(a: MatRef<'_, f64>, shift: f64) -> Option<Mat<f64>> {
-    let n = a.nrows();
-    let mut l = a.to_owned();
+    cholesky_owned(a.to_owned(), shift)
+}
+
+/// [`cholesky`] factoring `a` in place.
+pub(crate) fn cholesky_owned(mut l: Mat<f64>, shift: f64) -> Option<Mat<f64>> {
+    use faer::linalg::cholesky::llt::factor::{LltParams, cholesky_in_place_scratch};
+    let n = l.nrows();
     for i in 0..n {
         l[(i, i)] += shift;
     }
-    let mut mem = MemBuffer::new(
-        faer::linalg::cholesky::llt::factor::cholesky_in_place_scratch::<f64>(
-            n,
-            Par::Seq,
-            Default::default(),
-        ),
-    );
+    // Smaller blocks than faer's defaults (64/128) factor the report-size Gram (n_V ≈ 100)
+    // about 10 % faster and change nothing for large n.
+    let params = LltParams {
+        recursion_threshold: 32,
+        block_size: 32,
+        ..faer::Auto::<f64>::auto()
+    };
+    let mut mem = MemBuffer::new(cholesky_in_place_scratch::<f64>(n, Par::Seq, params.into()));
     cholesky_in_place(
         l.as_mut(),
         Default::default(),
         Par::Seq,
         MemStack::new(&mut mem),
-        Default::default(),
+        params.into(),
     )
     .ok()?;
     // Zero the strict upper triangle so `l` is exactly the factor.
     for j in 1..n {
-        for i in 0..j {
-            l[(i, j)] = 0.0;
-        }
+        l.col_as_slice_mut(j)[..j].fill(0.0);
     }
     Some(l)
 }
@@ -158,17 +176,33 @@ pub(crate) fn cholesky_solve(l: MatRef<'_, f64>, mut rhs: MatMut<'_, f64>) {
     solve_upper_triangular_in_place(l.transpose(), rhs, Par::Seq);
 }
 
-/// `cond₂(V)` estimated from the Cholesky factor of `VVᵀ` (plus shift): the square root
-/// of a 1-norm condition estimate of the Gram matrix.
-pub(crate) fn gram_condition(a: MatRef<'_, f64>, shift: f64, l: MatRef<'_, f64>) -> f64 {
-    let n = a.nrows();
-    let mut norm = norm1(a);
+/// `‖a + shift·I‖₁` of a symmetric `a`.
+pub(crate) fn shifted_norm1(a: MatRef<'_, f64>, shift: f64) -> f64 {
     if shift > 0.0 {
-        norm = (0..n)
-            .map(|j| (0..n).map(|i| a[(i, j)].abs()).sum::<f64>() + shift)
-            .fold(0.0, f64::max);
+        (0..a.ncols())
+            .map(|j| a.col(j).iter().map(|v| v.abs()).sum::<f64>() + shift)
+            .fold(0.0, f64::max)
+    } else {
+        norm1(a)
     }
-    let inv = inv_norm1_estimate(n, |x| cholesky_solve(l, x), |x| cholesky_solve(l, x));
+}
+
+/// `cond₂(V)` estimated from the Cholesky factor of `VVᵀ` (plus shift): the square root
+/// of a 1-norm condition estimate of the Gram matrix (`‖·‖₁` and `‖·‖₂` differ by at most
+/// `n`, so the square root keeps the estimate within `√n` of `cond₂(V)`, closer than a
+/// 1-norm estimate of `cond(R)` would be).
+pub(crate) fn gram_condition(a: MatRef<'_, f64>, shift: f64, l: MatRef<'_, f64>) -> f64 {
+    gram_condition_from_norm(shifted_norm1(a, shift), l)
+}
+
+/// [`gram_condition`] given `‖a + shift·I‖₁`; the Gram is symmetric, so the estimator's
+/// solves with the transpose are solves with the matrix itself.
+pub(crate) fn gram_condition_from_norm(norm: f64, l: MatRef<'_, f64>) -> f64 {
+    let inv = inv_norm1_estimate(
+        l.nrows(),
+        |x| cholesky_solve(l, x),
+        |x| cholesky_solve(l, x),
+    );
     (norm * inv).sqrt()
 }
 
@@ -176,7 +210,7 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
     let (nc, p, m) = (layout.nc, layout.p, layout.m);
     let n_ext = layout.n_ext();
     let mut g = vec![0.0; n_ext * n_ext];
-    let mut base = Mat::<f64>::zeros(nc, n_ext);
+    let mut base = Mat::<f64>::zeros(n_ext, nc);
     let mut sums = vec![0.0; n_ext];
     for &(start, len) in &prep.segments {
         if len <= p {
@@ -188,21 +222,31 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
     let windows = prep.windows(p);
     let w = windows as f64;
     let g = MatRef::from_column_major_slice(&g, n_ext, n_ext);
-    let ne = normal_equations(layout, g, &sums, w, spec.remove_mean);
+    let NormalEquations {
+        a,
+        b,
+        tss,
+        reg_mean,
+        tgt_mean,
+        ..
+    } = normal_equations(layout, g, &sums, w, spec.remove_mean);
     let shift = spec.ridge * w;
-    let l = cholesky(ne.a.as_ref(), shift)?;
-    let condition = gram_condition(ne.a.as_ref(), shift, l.as_ref());
+    let norm = shifted_norm1(a.as_ref(), shift);
+    let l = cholesky_owned(a, shift)?;
+    let condition = gram_condition_from_norm(norm, l.as_ref());
     if !(condition.is_finite() && condition <= spec.gram_cond_limit) {
         return None;
     }
     let n = layout.regressors.len();
-    let mut theta = ne.b.clone();
+    let mut theta = b;
     cholesky_solve(l.as_ref(), theta.as_mut());
 
-    // Iterative refinement against the data itself: the residual is computed from the
-    // strided view of the samples, so the result reaches QR-grade accuracy.
+    // Iterative refinement against the data itself (corrected semi-normal equations): the
+    // residual is computed from the strided view of the samples, so the result reaches
+    // QR-grade accuracy. The residual is kept transposed (m × windows): faer's kernels run
+    // the short-and-wide product faster than the tall-and-thin one here.
     let mut theta_ext = Mat::<f64>::zeros(n_ext, m);
-    let mut r = Mat::<f64>::zeros(windows, m);
+    let mut rt = Mat::<f64>::zeros(m, windows);
     let mut grad_ext = Mat::<f64>::zeros(n_ext, m);
     // One refinement step contracts the normal-equation error by about cond(V)²·ε; at the
     // Gram limit (cond ≤ 3e4 by default) that is ≤ 2e-7, so one step already lands at the
@@ -224,8 +268,8 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
         for (a, &t) in layout.targets.iter().enumerate() {
             theta_ext[(t, a)] = -1.0;
         }
-        // r = Φθ − y over every window of every experiment.
-        let mut row = 0;
+        // rᵀ = θᵀΦᵀ − yᵀ over every window of every experiment.
+        let mut col = 0;
         for &(start, len) in &prep.segments {
             if len <= p {
                 continue;
@@ -234,22 +278,22 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
             let xt = gram::xt_view(seg, nc, p);
             let nw = len - p;
             matmul(
-                r.as_mut().subrows_mut(row, nw),
+                rt.as_mut().subcols_mut(col, nw),
                 Accum::Replace,
-                xt.transpose(),
-                theta_ext.as_ref(),
+                theta_ext.transpose(),
+                xt,
                 1.0,
                 Par::Seq,
             );
-            row += nw;
+            col += nw;
         }
         if spec.remove_mean {
             for a in 0..m {
-                let mu = r.col(a).iter().sum::<f64>() / w;
-                r.col_mut(a).iter_mut().for_each(|v| *v -= mu);
+                let mu = rt.row(a).iter().sum::<f64>() / w;
+                rt.row_mut(a).iter_mut().for_each(|v| *v -= mu);
             }
         }
-        let mut row = 0;
+        let mut col = 0;
         grad_ext.fill(0.0);
         for &(start, len) in &prep.segments {
             if len <= p {
@@ -262,33 +306,34 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
                 grad_ext.as_mut(),
                 Accum::Add,
                 xt,
-                r.as_ref().subrows(row, nw),
+                rt.as_ref().subcols(col, nw).transpose(),
                 1.0,
                 Par::Seq,
             );
-            row += nw;
+            col += nw;
         }
-        let mut delta = Mat::from_fn(n, m, |i, a| {
+        // δ solves (A + shift·I) δ = −(g + shift·θ), the gradient of the ridge objective.
+        let neg_grad = Mat::from_fn(n, m, |i, a| {
             -(grad_ext[(layout.regressors[i], a)] + shift * theta[(i, a)])
         });
+        let mut delta = neg_grad.clone();
         cholesky_solve(l.as_ref(), delta.as_mut());
-        // RSS after the step from the residual before it (no cancellation).
-        let ad = &ne.a * &delta;
+        // RSS after the step from the residual before it (no cancellation):
+        // ‖r + Φδ‖² = ‖r‖² + 2 gᵀδ + δᵀAδ, with Aδ = −(g + shift·θ) − shift·δ from the
+        // solve itself, so A is not needed after its factorisation.
         for a in 0..m {
-            let rr: f64 = r.col_as_slice(a).iter().map(|v| v * v).sum();
+            let rr: f64 = rt.row(a).iter().map(|v| v * v).sum();
             let g = grad_ext.col_as_slice(a);
-            let gd: f64 = layout
+            let (mut gd, mut dgd) = (0.0, 0.0);
+            for ((&e, d), ng) in layout
                 .regressors
                 .iter()
                 .zip(delta.col_as_slice(a))
-                .map(|(&e, d)| g[e] * d)
-                .sum();
-            let dgd: f64 = delta
-                .col_as_slice(a)
-                .iter()
-                .zip(ad.col_as_slice(a))
-                .map(|(d, x)| d * x)
-                .sum();
+                .zip(neg_grad.col_as_slice(a))
+            {
+                gd += g[e] * d;
+                dgd += d * (ng - shift * d);
+            }
             rss[a] = (rr + 2.0 * gd + dgd).max(0.0);
         }
         let step = delta.norm_l2();
@@ -302,12 +347,12 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
             break;
         }
     }
-    let intercept = intercept(&ne.tgt_mean, &ne.reg_mean, theta.as_ref());
+    let intercept = intercept(&tgt_mean, &reg_mean, theta.as_ref());
     Some(Solution {
         theta,
         intercept,
         rss,
-        tss: ne.tss,
+        tss,
         rank: n,
         condition,
         solver: SolverUsed::GramCholesky,

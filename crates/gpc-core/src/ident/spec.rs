@@ -70,8 +70,9 @@ pub struct ArxSpec {
     /// The intercept is kept as the model's `offset`. Default `false` (the report's signals
     /// are deviations from static equilibrium).
     pub remove_mean: bool,
-    /// Scale every channel to unit RMS before solving. Exact: coefficients are returned
-    /// unscaled, predictions do not change. Default `true`.
+    /// Scale every channel to unit RMS before solving, rounded to the nearest power of two
+    /// so that the scaling is exact in floating point: coefficients are returned unscaled,
+    /// predictions do not change. Default `true`.
     pub scale_channels: bool,
     /// Least-squares method. Default [`LstsqMethod::Auto`].
     pub method: LstsqMethod,

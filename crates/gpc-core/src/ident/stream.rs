@@ -1,6 +1,6 @@
 //! Streaming identification: an accumulator of the extended Gram matrix.
 
-use super::data::{Experiment, check_experiment, fill_slot};
+use super::data::{Experiment, channel_scale, check_experiment, fill_slot};
 use super::solve::{self, Solution, cholesky, cholesky_solve, gram_condition, normal_equations};
 use super::spec::{ArxSpec, Layout, SolverUsed};
 use crate::error::IdentificationError;
@@ -242,12 +242,7 @@ impl ArxAccumulator {
                     0.0
                 };
                 let var = self.chan_sumsq[c] / self.chan_weight - mean * mean;
-                let rms = var.max(0.0).sqrt();
-                if spec.scale_channels && rms > 0.0 {
-                    rms
-                } else {
-                    1.0
-                }
+                channel_scale(spec.scale_channels, var.max(0.0).sqrt())
             })
             .collect();
         let s = |e: usize| scale[e % nc];
