@@ -24,7 +24,8 @@
 //!
 //! faer runs sequentially: the workspace builds it without its `rayon` feature, gpc-core
 //! passes `Par::Seq` on the Gram path, and the global parallelism (used by faer's QR) is
-//! set to `Par::Seq` here as well.
+//! set to `Par::Seq` here as well. Data longer than 16 384 windows is cut into fixed
+//! pieces that gpc-core runs on rayon's global pool (both cores of the 2-core machine).
 //!
 //! Run with `cargo bench --bench identification` (a few minutes); see `benches/README.md`.
 

@@ -25,6 +25,41 @@ fn noisy_case(
     (u, d, y)
 }
 
+/// Long data runs the Gram path in fixed-size pieces (parallel, summed in piece order):
+/// the result still equals QR, and it is the same bit for bit on 1 and 2 threads.
+#[test]
+fn long_data_in_pieces_equals_qr_and_does_not_depend_on_threads() {
+    // 40 000 samples in two experiments: pieces of 16 384 windows, one of them short.
+    let (u1, d1, y1) = noisy_case(300, 30_000, 4, 2, 2, 1);
+    let (u2, d2, y2) = noisy_case(301, 10_000, 4, 2, 2, 1);
+    let exps = [
+        Experiment::new(u1.as_ref(), y1.as_ref()).with_disturbances(d1.as_ref()),
+        Experiment::new(u2.as_ref(), y2.as_ref()).with_disturbances(d2.as_ref()),
+    ];
+    let spec = ArxSpec::new(4, 2, 2).disturbances(1);
+    let on = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| identify(&spec, &exps).unwrap())
+    };
+    let (one, two) = (on(1), on(2));
+    assert_eq!(one.fit_report().unwrap().solver, SolverUsed::GramCholesky);
+    let (p1, p2) = (
+        parameter_matrix(&one, true, true),
+        parameter_matrix(&two, true, true),
+    );
+    assert_eq!(rel_diff(&p1, &p2), 0.0, "1 vs 2 threads");
+    assert_eq!(
+        one.fit_report().unwrap().residual_rms,
+        two.fit_report().unwrap().residual_rms
+    );
+    let qr = identify(&spec.clone().method(LstsqMethod::Qr), &exps).unwrap();
+    let e = rel_diff(&p1, &parameter_matrix(&qr, true, true));
+    assert!(e < 1e-10, "pieces vs QR: {e:.3e}");
+}
+
 #[test]
 fn gram_fast_path_equals_qr_on_well_conditioned_data() {
     for seed in 0..10u64 {

@@ -19,6 +19,7 @@ use faer::linalg::triangular_solve::{
 };
 use faer::reborrow::ReborrowMut;
 use faer::{Accum, Conj, Mat, MatMut, MatRef, Par};
+use rayon::prelude::*;
 
 /// A solution in the scaled, centred coordinates of [`Prepared`].
 pub(crate) struct Solution {
@@ -206,19 +207,66 @@ pub(crate) fn gram_condition_from_norm(norm: f64, l: MatRef<'_, f64>) -> f64 {
     (norm * inv).sqrt()
 }
 
-fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solution> {
-    let (nc, p, m) = (layout.nc, layout.p, layout.m);
-    let n_ext = layout.n_ext();
-    let mut g = vec![0.0; n_ext * n_ext];
-    let mut base = Mat::<f64>::zeros(n_ext, nc);
-    let mut sums = vec![0.0; n_ext];
+/// Regression windows per piece of work on the Gram path. Long data is cut into pieces of
+/// this many windows (each piece also holds the `p` samples before its first window), the
+/// pieces run in parallel and their Gram matrices and gradients are summed in piece order:
+/// the cut depends only on the data, never on the number of threads, so the result is the
+/// same bit for bit on any machine. Report-size data (hundreds of windows) is one piece.
+const PIECE_WINDOWS: usize = 16_384;
+
+/// One piece: the samples `z[start·n_c .. (start + len)·n_c]` and the index of its first
+/// window among all windows.
+#[derive(Clone, Copy)]
+struct Piece {
+    start: usize,
+    len: usize,
+    first_window: usize,
+}
+
+fn pieces(prep: &Prepared, p: usize) -> Vec<Piece> {
+    let mut out = Vec::new();
+    let mut first_window = 0;
     for &(start, len) in &prep.segments {
         if len <= p {
             continue;
         }
-        let seg = &prep.z[start * nc..(start + len) * nc];
-        gram::accumulate(seg, nc, p, &mut g, base.as_mut(), &mut sums);
+        let nw = len - p;
+        for w0 in (0..nw).step_by(PIECE_WINDOWS) {
+            let w1 = (w0 + PIECE_WINDOWS).min(nw);
+            out.push(Piece {
+                start: start + w0,
+                len: w1 - w0 + p,
+                first_window: first_window + w0,
+            });
+        }
+        first_window += nw;
     }
+    out
+}
+
+fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solution> {
+    let (nc, p, m) = (layout.nc, layout.p, layout.m);
+    let n_ext = layout.n_ext();
+    let pieces = pieces(prep, p);
+    let view = |piece: &Piece| &prep.z[piece.start * nc..(piece.start + piece.len) * nc];
+    let accumulate = |piece: &Piece| {
+        let mut g = vec![0.0; n_ext * n_ext];
+        let mut base = Mat::<f64>::zeros(n_ext, nc);
+        let mut sums = vec![0.0; n_ext];
+        gram::accumulate(view(piece), nc, p, &mut g, base.as_mut(), &mut sums);
+        (g, sums)
+    };
+    let mut partial: Vec<(Vec<f64>, Vec<f64>)> = if pieces.len() > 1 {
+        pieces.par_iter().map(accumulate).collect()
+    } else {
+        pieces.iter().map(accumulate).collect()
+    };
+    let (mut g, mut sums) = partial.remove(0);
+    for (gp, sp) in &partial {
+        g.iter_mut().zip(gp).for_each(|(a, b)| *a += b);
+        sums.iter_mut().zip(sp).for_each(|(a, b)| *a += b);
+    }
+    drop(partial);
     let windows = prep.windows(p);
     let w = windows as f64;
     let g = MatRef::from_column_major_slice(&g, n_ext, n_ext);
@@ -269,23 +317,34 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
             theta_ext[(t, a)] = -1.0;
         }
         // rᵀ = θᵀΦᵀ − yᵀ over every window of every experiment.
-        let mut col = 0;
-        for &(start, len) in &prep.segments {
-            if len <= p {
-                continue;
-            }
-            let seg = &prep.z[start * nc..(start + len) * nc];
-            let xt = gram::xt_view(seg, nc, p);
-            let nw = len - p;
+        let residual = |piece: &Piece, mut out: MatMut<'_, f64>| {
             matmul(
-                rt.as_mut().subcols_mut(col, nw),
+                out.rb_mut(),
                 Accum::Replace,
                 theta_ext.transpose(),
-                xt,
+                gram::xt_view(view(piece), nc, p),
                 1.0,
                 Par::Seq,
             );
-            col += nw;
+        };
+        if pieces.len() > 1 {
+            let mut outs = Vec::with_capacity(pieces.len());
+            let mut rest = rt.as_mut();
+            for piece in &pieces {
+                let (head, tail) = rest.split_at_col_mut(piece.len - p);
+                outs.push(head);
+                rest = tail;
+            }
+            outs.into_par_iter()
+                .zip(pieces.par_iter())
+                .for_each(|(out, piece)| residual(piece, out));
+        } else {
+            for piece in &pieces {
+                residual(
+                    piece,
+                    rt.as_mut().subcols_mut(piece.first_window, piece.len - p),
+                );
+            }
         }
         if spec.remove_mean {
             for a in 0..m {
@@ -293,24 +352,29 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
                 rt.row_mut(a).iter_mut().for_each(|v| *v -= mu);
             }
         }
-        let mut col = 0;
-        grad_ext.fill(0.0);
-        for &(start, len) in &prep.segments {
-            if len <= p {
-                continue;
-            }
-            let seg = &prep.z[start * nc..(start + len) * nc];
-            let xt = gram::xt_view(seg, nc, p);
-            let nw = len - p;
+        // g = Φ r, summed over the pieces in their order.
+        let gradient = |piece: &Piece| {
+            let mut g = Mat::<f64>::zeros(n_ext, m);
             matmul(
-                grad_ext.as_mut(),
-                Accum::Add,
-                xt,
-                rt.as_ref().subcols(col, nw).transpose(),
+                g.as_mut(),
+                Accum::Replace,
+                gram::xt_view(view(piece), nc, p),
+                rt.as_ref()
+                    .subcols(piece.first_window, piece.len - p)
+                    .transpose(),
                 1.0,
                 Par::Seq,
             );
-            col += nw;
+            g
+        };
+        let partial: Vec<Mat<f64>> = if pieces.len() > 1 {
+            pieces.par_iter().map(gradient).collect()
+        } else {
+            pieces.iter().map(gradient).collect()
+        };
+        grad_ext.copy_from(&partial[0]);
+        for gp in &partial[1..] {
+            grad_ext += gp;
         }
         // δ solves (A + shift·I) δ = −(g + shift·θ), the gradient of the ridge objective.
         let neg_grad = Mat::from_fn(n, m, |i, a| {
