@@ -21,11 +21,29 @@ pub(crate) fn inv_norm1_estimate(
     if n == 0 {
         return 0.0;
     }
-    let mut x = Mat::<f64>::from_fn(n, 1, |_, _| 1.0 / n as f64);
+    // The first iterate and Higham's extra test vector go through one solve together: for
+    // the small matrices here a solve costs its call overhead more than its flops.
+    let mut first = Mat::<f64>::from_fn(n, 2, |i, j| {
+        if j == 0 {
+            1.0 / n as f64
+        } else {
+            let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
+            sign * (1.0 + i as f64 / (n.max(2) - 1) as f64)
+        }
+    });
+    solve(first.as_mut());
+    let alt_norm: f64 = first.col(1).iter().map(|v| v.abs()).sum::<f64>() * 2.0 / (3.0 * n as f64);
+    if !alt_norm.is_finite() {
+        return f64::INFINITY;
+    }
+    let mut x = first.subcols(0, 1).to_owned();
+    let mut xi = Mat::<f64>::zeros(n, 1);
     let mut estimate = 0.0;
     let mut last_j = usize::MAX;
     for iter in 0..5 {
-        solve(x.as_mut());
+        if iter > 0 {
+            solve(x.as_mut());
+        }
         let norm: f64 = x.col(0).iter().map(|v| v.abs()).sum();
         if !norm.is_finite() {
             return f64::INFINITY;
@@ -34,7 +52,9 @@ pub(crate) fn inv_norm1_estimate(
             break;
         }
         estimate = norm;
-        let mut xi = Mat::<f64>::from_fn(n, 1, |i, _| if x[(i, 0)] >= 0.0 { 1.0 } else { -1.0 });
+        for i in 0..n {
+            xi[(i, 0)] = if x[(i, 0)] >= 0.0 { 1.0 } else { -1.0 };
+        }
         solve_t(xi.as_mut());
         let (j, zj) = (0..n)
             .map(|i| (i, xi[(i, 0)].abs()))
@@ -47,18 +67,8 @@ pub(crate) fn inv_norm1_estimate(
             break;
         }
         last_j = j;
-        x = Mat::<f64>::zeros(n, 1);
+        x.fill(0.0);
         x[(j, 0)] = 1.0;
-    }
-    // Higham's extra test vector.
-    let mut alt = Mat::<f64>::from_fn(n, 1, |i, _| {
-        let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
-        sign * (1.0 + i as f64 / (n.max(2) - 1) as f64)
-    });
-    solve(alt.as_mut());
-    let alt_norm: f64 = alt.col(0).iter().map(|v| v.abs()).sum::<f64>() * 2.0 / (3.0 * n as f64);
-    if !alt_norm.is_finite() {
-        return f64::INFINITY;
     }
     estimate.max(alt_norm)
 }

@@ -256,17 +256,17 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
         gram::accumulate(view(piece), nc, p, &mut g, base.as_mut(), &mut sums);
         (g, sums)
     };
-    let mut partial: Vec<(Vec<f64>, Vec<f64>)> = if pieces.len() > 1 {
-        pieces.par_iter().map(accumulate).collect()
+    let (g, sums) = if pieces.len() > 1 {
+        let partial: Vec<(Vec<f64>, Vec<f64>)> = pieces.par_iter().map(accumulate).collect();
+        let mut total = (vec![0.0; n_ext * n_ext], vec![0.0; n_ext]);
+        for (gp, sp) in &partial {
+            total.0.iter_mut().zip(gp).for_each(|(a, b)| *a += b);
+            total.1.iter_mut().zip(sp).for_each(|(a, b)| *a += b);
+        }
+        total
     } else {
-        pieces.iter().map(accumulate).collect()
+        accumulate(&pieces[0])
     };
-    let (mut g, mut sums) = partial.remove(0);
-    for (gp, sp) in &partial {
-        g.iter_mut().zip(gp).for_each(|(a, b)| *a += b);
-        sums.iter_mut().zip(sp).for_each(|(a, b)| *a += b);
-    }
-    drop(partial);
     let windows = prep.windows(p);
     let w = windows as f64;
     let g = MatRef::from_column_major_slice(&g, n_ext, n_ext);
@@ -353,10 +353,9 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
             }
         }
         // g = Φ r, summed over the pieces in their order.
-        let gradient = |piece: &Piece| {
-            let mut g = Mat::<f64>::zeros(n_ext, m);
+        let gradient = |piece: &Piece, out: MatMut<'_, f64>| {
             matmul(
-                g.as_mut(),
+                out,
                 Accum::Replace,
                 gram::xt_view(view(piece), nc, p),
                 rt.as_ref()
@@ -365,16 +364,22 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
                 1.0,
                 Par::Seq,
             );
-            g
         };
-        let partial: Vec<Mat<f64>> = if pieces.len() > 1 {
-            pieces.par_iter().map(gradient).collect()
+        if pieces.len() > 1 {
+            let partial: Vec<Mat<f64>> = pieces
+                .par_iter()
+                .map(|piece| {
+                    let mut g = Mat::<f64>::zeros(n_ext, m);
+                    gradient(piece, g.as_mut());
+                    g
+                })
+                .collect();
+            grad_ext.fill(0.0);
+            for gp in &partial {
+                grad_ext += gp;
+            }
         } else {
-            pieces.iter().map(gradient).collect()
-        };
-        grad_ext.copy_from(&partial[0]);
-        for gp in &partial[1..] {
-            grad_ext += gp;
+            gradient(&pieces[0], grad_ext.as_mut());
         }
         // δ solves (A + shift·I) δ = −(g + shift·θ), the gradient of the ridge objective.
         let neg_grad = Mat::from_fn(n, m, |i, a| {
