@@ -19,15 +19,7 @@ use sim::setup::Setup;
 use sim::trace::Trace;
 use std::path::Path;
 
-const SCENARIO: &str = r#"
-[sweep]
-roads = ["perryman3"]
-speeds_kmh = [40]
-controllers = ["gpc-preview"]
-[payload]
-at_s = 5.0
-sprung_mass_kg = 5000.0
-"#;
+const SCENARIO: &str = include_str!("../experiments/payload_step.toml");
 
 /// Control step of the payload step (5 s at 0.01 s).
 const STEP: usize = 500;

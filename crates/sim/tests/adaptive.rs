@@ -15,15 +15,7 @@ use sim::run::{RunSpec, run};
 use sim::setup::Setup;
 use std::path::Path;
 
-const SCENARIO: &str = r#"
-[sweep]
-roads = ["perryman3"]
-speeds_kmh = [40]
-controllers = ["gpc-preview"]
-[payload]
-at_s = 5.0
-sprung_mass_kg = 5000.0
-"#;
+const SCENARIO: &str = include_str!("../experiments/payload_step.toml");
 
 /// J_y over the samples after the step (the report's objective on that part of the run).
 fn j_y_after(setup: &Setup, step_at: usize) -> f64 {
