@@ -205,10 +205,11 @@ pub fn write_plots(
         };
         let mut figs = Vec::new();
         for m in Metric::ALL {
-            // The open loop has no force: it appears only on the normalised response.
+            // The open loop has no force, and its normalised response is 1 by definition:
+            // it is the dashed reference line of that plot, not a series of its own.
             let series: Vec<(String, Vec<f64>)> = controllers
                 .iter()
-                .filter(|c| m == Metric::NormalisedResponse || c.name() != "passive")
+                .filter(|c| c.name() != "passive")
                 .map(|c| {
                     (
                         label(c.name()),
