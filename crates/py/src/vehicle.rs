@@ -100,6 +100,14 @@ impl RoadProfile for Profile {
             Profile::Table(r) => r.height_and_slope(track, x_m),
         }
     }
+    fn both_tracks(&self, x_m: f64) -> ([f64; 2], [f64; 2]) {
+        match self {
+            Profile::Flat => ([0.0; 2], [0.0; 2]),
+            Profile::Sine(r) => r.both_tracks(x_m),
+            Profile::Curb(r) => r.both_tracks(x_m),
+            Profile::Table(r) => r.both_tracks(x_m),
+        }
+    }
 }
 
 fn finite_road(name: &str, v: f64) -> PyResult<f64> {

@@ -73,6 +73,22 @@ impl RoadProfile for Road {
             }
         }
     }
+    #[inline]
+    fn both_tracks(&self, x_m: f64) -> ([f64; 2], [f64; 2]) {
+        match self {
+            Road::Sine(r) => r.both_tracks(x_m),
+            Road::Curb(r) => r.both_tracks(x_m),
+            Road::Flat => ([0.0; 2], [0.0; 2]),
+            Road::Table(r) => r.both_tracks(x_m),
+            Road::Spliced(r, at) => {
+                if x_m < *at {
+                    r.0.both_tracks(x_m)
+                } else {
+                    r.1.both_tracks(x_m)
+                }
+            }
+        }
+    }
 }
 
 impl Road {

@@ -116,3 +116,33 @@ fn rear_axle_sees_the_front_road_delayed_by_wheelbase_over_speed() {
         assert_eq!(*row, z1);
     }
 }
+
+#[test]
+fn both_tracks_is_two_single_track_lookups_bit_for_bit() {
+    // A uniform grid (the O(1) segment estimate, with points on its segment boundaries) and
+    // a non-uniform one (binary search), inside, on the ends and outside the table.
+    let uniform = perryman3_surrogate(PERRYMAN3_SURROGATE_SEED);
+    let uneven = TabulatedRoad::new(
+        vec![0.0, 0.3, 0.35, 1.0, 2.5],
+        vec![0.0, 0.01, -0.02, 0.03, 0.0],
+        vec![0.01, 0.0, 0.02, -0.01, 0.04],
+    )
+    .unwrap();
+    for (road, end) in [(&uniform, 250.0), (&uneven, 2.5)] {
+        let mut xs: Vec<f64> = (0..=4000)
+            .map(|i| -1.0 + i as f64 * (end + 2.0) / 4000.0)
+            .collect();
+        xs.extend(road.distances_m().iter().copied());
+        xs.extend([f64::NAN, 0.05, 0.1, 0.15000000000000002, end]);
+        for x in xs {
+            let (h, s) = road.both_tracks(x);
+            for (k, track) in [Track::Left, Track::Right].into_iter().enumerate() {
+                let (hk, sk) = road.height_and_slope(track, x);
+                assert_eq!(h[k].to_bits(), hk.to_bits(), "{track:?} height at {x}");
+                assert_eq!(s[k].to_bits(), sk.to_bits(), "{track:?} slope at {x}");
+                assert_eq!(hk.to_bits(), road.height_m(track, x).to_bits(), "at {x}");
+                assert_eq!(sk.to_bits(), road.slope(track, x).to_bits(), "at {x}");
+            }
+        }
+    }
+}

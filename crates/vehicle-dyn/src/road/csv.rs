@@ -16,7 +16,10 @@ pub struct TabulatedRoad {
     x: Vec<f64>,
     left: Vec<f64>,
     right: Vec<f64>,
-    /// `(x0, dx)` when the spacing is uniform (to 1e-9 relative), for O(1) lookup.
+    /// Per segment i, the slopes `[left, right]` over x[i] … x[i+1], computed at load with
+    /// the same expression a lookup would use, so the table changes no result bit.
+    slopes: Vec<[f64; 2]>,
+    /// `(x0, 1 / dx)` when the spacing is uniform (to 1e-9 relative), for O(1) lookup.
     uniform: Option<(f64, f64)>,
 }
 
@@ -77,11 +80,18 @@ impl TabulatedRoad {
             .iter()
             .enumerate()
             .all(|(i, &xi)| (xi - (x[0] + i as f64 * dx)).abs() <= 1e-9 * dx.max(x[n - 1].abs()))
-            .then_some((x[0], dx));
+            .then_some((x[0], 1.0 / dx));
+        let slopes = (0..n - 1)
+            .map(|i| {
+                let dx = x[i + 1] - x[i];
+                [(left[i + 1] - left[i]) / dx, (right[i + 1] - right[i]) / dx]
+            })
+            .collect();
         Ok(Self {
             x,
             left,
             right,
+            slopes,
             uniform,
         })
     }
@@ -236,8 +246,10 @@ impl TabulatedRoad {
         if !(x >= self.x[0] && x < self.x[n - 1]) {
             return None;
         }
+        // The uniform estimate may be one off through rounding (and the reciprocal); the
+        // two loops below make the segment exact either way.
         let mut i = match self.uniform {
-            Some((x0, dx)) => (((x - x0) / dx) as usize).min(n - 2),
+            Some((x0, inv_dx)) => (((x - x0) * inv_dx) as usize).min(n - 2),
             None => self
                 .x
                 .partition_point(|&v| v <= x)
@@ -269,9 +281,8 @@ impl RoadProfile for TabulatedRoad {
     }
     #[inline]
     fn slope(&self, track: Track, x_m: f64) -> f64 {
-        let z = self.heights_m(track);
         match self.segment(x_m) {
-            Some(i) => (z[i + 1] - z[i]) / (self.x[i + 1] - self.x[i]),
+            Some(i) => self.slopes[i][track_index(track)],
             None => 0.0,
         }
     }
@@ -280,11 +291,44 @@ impl RoadProfile for TabulatedRoad {
         let z = self.heights_m(track);
         match self.segment(x_m) {
             Some(i) => {
-                let dz = z[i + 1] - z[i];
                 let dx = self.x[i + 1] - self.x[i];
-                (z[i] + (x_m - self.x[i]) / dx * dz, dz / dx)
+                (
+                    z[i] + (x_m - self.x[i]) / dx * (z[i + 1] - z[i]),
+                    self.slopes[i][track_index(track)],
+                )
             }
             None => (self.height_m(track, x_m), 0.0),
         }
+    }
+    /// Both tracks share the distance grid: one segment search and one interpolation
+    /// weight serve both (bit for bit what two `height_and_slope` calls give).
+    #[inline]
+    fn both_tracks(&self, x_m: f64) -> ([f64; 2], [f64; 2]) {
+        match self.segment(x_m) {
+            Some(i) => {
+                let w = (x_m - self.x[i]) / (self.x[i + 1] - self.x[i]);
+                let (l, r) = (&self.left, &self.right);
+                (
+                    [l[i] + w * (l[i + 1] - l[i]), r[i] + w * (r[i + 1] - r[i])],
+                    self.slopes[i],
+                )
+            }
+            None => (
+                [
+                    self.height_m(Track::Left, x_m),
+                    self.height_m(Track::Right, x_m),
+                ],
+                [0.0; 2],
+            ),
+        }
+    }
+}
+
+/// Column of a track in the per-segment slope table.
+#[inline]
+fn track_index(track: Track) -> usize {
+    match track {
+        Track::Left => 0,
+        Track::Right => 1,
     }
 }

@@ -38,6 +38,15 @@ pub trait RoadProfile {
     fn height_and_slope(&self, track: Track, x_m: f64) -> (f64, f64) {
         (self.height_m(track, x_m), self.slope(track, x_m))
     }
+    /// Heights (m) and slopes of both tracks at `x_m`, `([left, right], [left, right])`;
+    /// override when the tracks share a distance grid, so that one lookup serves both
+    /// (a full car samples both tracks at the same distance on each axle).
+    #[inline]
+    fn both_tracks(&self, x_m: f64) -> ([f64; 2], [f64; 2]) {
+        let (hl, sl) = self.height_and_slope(Track::Left, x_m);
+        let (hr, sr) = self.height_and_slope(Track::Right, x_m);
+        ([hl, hr], [sl, sr])
+    }
 }
 
 impl<R: RoadProfile + ?Sized> RoadProfile for &R {
@@ -49,6 +58,10 @@ impl<R: RoadProfile + ?Sized> RoadProfile for &R {
     }
     fn height_and_slope(&self, track: Track, x_m: f64) -> (f64, f64) {
         (**self).height_and_slope(track, x_m)
+    }
+    #[inline]
+    fn both_tracks(&self, x_m: f64) -> ([f64; 2], [f64; 2]) {
+        (**self).both_tracks(x_m)
     }
 }
 
