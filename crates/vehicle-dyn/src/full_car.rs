@@ -3,7 +3,7 @@
 use crate::corner::CornerModel;
 use crate::error::{ParamError, SensorError, StepError};
 use crate::force_element::{ELEMENT_STATES, ElementState, ForceElement};
-use crate::integrate::{Integrator, rk4_step_between};
+use crate::integrate::{Integrator, rk4_step_between, stage_times};
 use crate::linear::LinearModel;
 use crate::params::FullCarParams;
 use crate::plant::{Plant, Quantity, check_inputs};
@@ -102,13 +102,13 @@ impl FullCar {
 
     /// State derivative; generic over the state length so that the passive case integrates
     /// only the 14 vehicle states (N = 14) and the element case the augmented 30 (N = NX).
-    #[inline]
+    #[inline(always)]
     fn deriv<const N: usize, const AUX: bool>(
         &self,
         x: &SVector<f64, N>,
         zr: &[f64; 4],
         vzr: &[f64; 4],
-        u: &[f64],
+        u: &[f64; 4],
         elements: &[Option<&mut dyn ForceElement>],
         linear: bool,
     ) -> (SVector<f64, N>, Aux) {
@@ -173,6 +173,59 @@ impl FullCar {
             }
         }
         (dx, aux)
+    }
+
+    /// The passive step: RK4 over the 14 vehicle states only (no element states to carry).
+    ///
+    /// Each substep looks the road up at its midpoint and end before the stages: the
+    /// lookups do not depend on the state, so they overlap the serial chain of derivative
+    /// evaluations, which sets the speed. The end-time lookup serves the next substep's
+    /// start, the same number. The RK4 formula is `rk4_step_between`'s, written out because
+    /// LLVM does not inline a closure over `deriv` into its four call sites there (inlined,
+    /// the step measured 10–20 % faster).
+    fn step_passive(&mut self, road: &dyn WheelRoad, u: &[f64; 4]) -> Result<(), StepError> {
+        type Xp = SVector<f64, FULL_CAR_STATES>;
+        let t0 = self.time_s();
+        let h = self.integrator.substep_s();
+        let mut x = Xp::from_column_slice(&self.x.as_slice()[..FULL_CAR_STATES]);
+        // Road heights and velocities at the stage times [start, midpoint, end].
+        let mut zr = [[0.0; 4]; 3];
+        let mut vzr = [[0.0; 4]; 3];
+        road.sample(t0, &mut zr[0], &mut vzr[0]);
+        let mut t_end = t0;
+        for k in 0..self.integrator.substeps() {
+            let tk = t0 + k as f64 * h;
+            let tk1 = t0 + (k + 1) as f64 * h;
+            let [_, tm, _] = stage_times(tk, tk1);
+            road.sample(tm, &mut zr[1], &mut vzr[1]);
+            road.sample(tk1, &mut zr[2], &mut vzr[2]);
+            let f = |s: usize, xs: &Xp| {
+                self.deriv::<FULL_CAR_STATES, false>(xs, &zr[s], &vzr[s], u, &[], false)
+                    .0
+            };
+            let hk = tk1 - tk;
+            let k1 = f(0, &x);
+            let k2 = f(1, &(x + k1 * (0.5 * hk)));
+            let k3 = f(1, &(x + k2 * (0.5 * hk)));
+            let k4 = f(2, &(x + k3 * hk));
+            x += (k1 + (k2 + k3) * 2.0 + k4) * (hk / 6.0);
+            zr[0] = zr[2];
+            vzr[0] = vzr[2];
+            t_end = tk1;
+        }
+        if x.iter().any(|v| !v.is_finite()) {
+            return Err(StepError::Diverged { t_s: t0 });
+        }
+        self.steps += 1;
+        let t1 = self.time_s();
+        if t1 != t_end {
+            road.sample(t1, &mut zr[0], &mut vzr[0]);
+        }
+        self.aux = self
+            .deriv::<FULL_CAR_STATES, true>(&x, &zr[0], &vzr[0], u, &[], false)
+            .1;
+        self.x.as_mut_slice()[..FULL_CAR_STATES].copy_from_slice(x.as_slice());
+        Ok(())
     }
 
     fn quantity_of(&self, x: &X, aux: &Aux, q: Quantity) -> Option<f64> {
@@ -261,51 +314,16 @@ impl Plant for FullCar {
         elements: &mut [Option<&mut dyn ForceElement>],
     ) -> Result<(), StepError> {
         check_inputs(4, actuator_force_n, elements.len())?;
+        // The length was checked just above.
+        let u: [f64; 4] = std::array::from_fn(|i| actuator_force_n[i]);
+        if elements.iter().all(|e| e.is_none()) {
+            return self.step_passive(road, &u);
+        }
         let t0 = self.time_s();
         let h = self.integrator.substep_s();
         let mut zr = [0.0; 4];
         let mut vzr = [0.0; 4];
         let mut cached_t = f64::NAN;
-        if elements.iter().all(|e| e.is_none()) {
-            // Passive fast path: integrate the 14 vehicle states only.
-            let mut x = SVector::<f64, FULL_CAR_STATES>::from_column_slice(
-                &self.x.as_slice()[..FULL_CAR_STATES],
-            );
-            for k in 0..self.integrator.substeps() {
-                let tk = t0 + k as f64 * h;
-                let tk1 = t0 + (k + 1) as f64 * h;
-                x = rk4_step_between(
-                    |t, xs: &SVector<f64, FULL_CAR_STATES>| {
-                        if t != cached_t {
-                            road.sample(t, &mut zr, &mut vzr);
-                            cached_t = t;
-                        }
-                        self.deriv::<FULL_CAR_STATES, false>(
-                            xs,
-                            &zr,
-                            &vzr,
-                            actuator_force_n,
-                            &[],
-                            false,
-                        )
-                        .0
-                    },
-                    tk,
-                    tk1,
-                    &x,
-                );
-            }
-            if x.iter().any(|v| !v.is_finite()) {
-                return Err(StepError::Diverged { t_s: t0 });
-            }
-            self.steps += 1;
-            road.sample(self.time_s(), &mut zr, &mut vzr);
-            self.aux = self
-                .deriv::<FULL_CAR_STATES, true>(&x, &zr, &vzr, actuator_force_n, &[], false)
-                .1;
-            self.x.as_mut_slice()[..FULL_CAR_STATES].copy_from_slice(x.as_slice());
-            return Ok(());
-        }
         let mut x = self.x;
         for (i, e) in elements.iter().enumerate() {
             let off = FULL_CAR_STATES + i * ELEMENT_STATES;
@@ -322,8 +340,7 @@ impl Plant for FullCar {
                         road.sample(t, &mut zr, &mut vzr);
                         cached_t = t;
                     }
-                    self.deriv::<NX, false>(xs, &zr, &vzr, actuator_force_n, els, false)
-                        .0
+                    self.deriv::<NX, false>(xs, &zr, &vzr, &u, els, false).0
                 },
                 tk,
                 tk1,
@@ -336,9 +353,7 @@ impl Plant for FullCar {
         self.steps += 1;
         let t1 = self.time_s();
         road.sample(t1, &mut zr, &mut vzr);
-        self.aux = self
-            .deriv::<NX, true>(&x, &zr, &vzr, actuator_force_n, els, false)
-            .1;
+        self.aux = self.deriv::<NX, true>(&x, &zr, &vzr, &u, els, false).1;
         self.x = x;
         for (i, e) in elements.iter_mut().enumerate() {
             if let Some(e) = e {
@@ -365,7 +380,8 @@ impl Plant for FullCar {
             xs.as_mut_slice()[..FULL_CAR_STATES].copy_from_slice(x);
             let zr = [w[4], w[5], w[6], w[7]];
             let vzr = [w[8], w[9], w[10], w[11]];
-            let (dx, aux) = self.deriv::<NX, true>(&xs, &zr, &vzr, &w[..4], &[], true);
+            let (dx, aux) =
+                self.deriv::<NX, true>(&xs, &zr, &vzr, &[w[0], w[1], w[2], w[3]], &[], true);
             let y = match q {
                 Some(Quantity::WheelLoad(i)) => self.quantity_of(&xs, &aux, Quantity::TireForce(i)),
                 Some(q) => self.quantity_of(&xs, &aux, q),

@@ -91,10 +91,17 @@ pub fn rk4_step_between<const N: usize>(
     x: &SVector<f64, N>,
 ) -> SVector<f64, N> {
     let h = t1 - t0;
-    let tm = t0 + 0.5 * h;
+    let [_, tm, _] = stage_times(t0, t1);
     let k1 = f(t0, x);
     let k2 = f(tm, &(x + k1 * (0.5 * h)));
     let k3 = f(tm, &(x + k2 * (0.5 * h)));
     let k4 = f(t1, &(x + k3 * h));
     x + (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0)
+}
+
+/// The times `[t0, midpoint, t1]` at which [`rk4_step_between`] evaluates `f`, bit for bit,
+/// for callers that look time-dependent inputs up before the stages.
+#[inline]
+pub fn stage_times(t0: f64, t1: f64) -> [f64; 3] {
+    [t0, t0 + 0.5 * (t1 - t0), t1]
 }
