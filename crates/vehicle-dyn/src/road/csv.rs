@@ -16,11 +16,34 @@ pub struct TabulatedRoad {
     x: Vec<f64>,
     left: Vec<f64>,
     right: Vec<f64>,
-    /// Per segment i, the slopes `[left, right]` over x[i] … x[i+1], computed at load with
-    /// the same expression a lookup would use, so the table changes no result bit.
-    slopes: Vec<[f64; 2]>,
+    /// The n − 1 segments, what a lookup reads of each in one cache line.
+    segments: Vec<Segment>,
     /// `(x0, 1 / dx)` when the spacing is uniform (to 1e-9 relative), for O(1) lookup.
     uniform: Option<(f64, f64)>,
+}
+
+/// Segment i of a [`TabulatedRoad`], x[i] … x[i+1], tracks `[left, right]`. The differences
+/// and slopes are computed at load with the expressions a lookup from the columns would
+/// use, so lookups through the table give the same bits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(align(64))]
+struct Segment {
+    /// x[i], x[i+1], m.
+    x: [f64; 2],
+    /// Heights at x[i], m.
+    z: [f64; 2],
+    /// Height differences z[i+1] − z[i], m.
+    dz: [f64; 2],
+    /// Slopes dz / (x[i+1] − x[i]).
+    slope: [f64; 2],
+}
+
+impl Segment {
+    /// Interpolation weight of `x` (m) in the segment, 0 at x[i], 1 at x[i+1].
+    #[inline]
+    fn weight(&self, x: f64) -> f64 {
+        (x - self.x[0]) / (self.x[1] - self.x[0])
+    }
 }
 
 impl TabulatedRoad {
@@ -81,17 +104,23 @@ impl TabulatedRoad {
             .enumerate()
             .all(|(i, &xi)| (xi - (x[0] + i as f64 * dx)).abs() <= 1e-9 * dx.max(x[n - 1].abs()))
             .then_some((x[0], 1.0 / dx));
-        let slopes = (0..n - 1)
+        let segments = (0..n - 1)
             .map(|i| {
                 let dx = x[i + 1] - x[i];
-                [(left[i + 1] - left[i]) / dx, (right[i + 1] - right[i]) / dx]
+                let dz = [left[i + 1] - left[i], right[i + 1] - right[i]];
+                Segment {
+                    x: [x[i], x[i + 1]],
+                    z: [left[i], right[i]],
+                    dz,
+                    slope: [dz[0] / dx, dz[1] / dx],
+                }
             })
             .collect();
         Ok(Self {
             x,
             left,
             right,
-            slopes,
+            segments,
             uniform,
         })
     }
@@ -239,65 +268,65 @@ impl TabulatedRoad {
         }
     }
 
-    /// Index i with x[i] ≤ x < x[i+1] (clamped to 0 … n−2); `None` outside the range.
+    /// The segment with x[i] ≤ x < x[i+1]; `None` outside the range (and for NaN).
     #[inline]
-    fn segment(&self, x: f64) -> Option<usize> {
-        let n = self.x.len();
-        if !(x >= self.x[0] && x < self.x[n - 1]) {
+    fn segment(&self, x: f64) -> Option<&Segment> {
+        let segs = &self.segments;
+        let (first, last) = (segs.first()?, segs.last()?);
+        if !(x >= first.x[0] && x < last.x[1]) {
             return None;
         }
+        let n = segs.len();
         // The uniform estimate may be one off through rounding (and the reciprocal); the
-        // two loops below make the segment exact either way.
+        // two loops below make the segment exact either way. It is in 0 … n here; the
+        // saturating conversion to u32 is a few instructions cheaper than to usize (a
+        // table of 2³² segments, 256 GiB, would only make the loops walk).
         let mut i = match self.uniform {
-            Some((x0, inv_dx)) => (((x - x0) * inv_dx) as usize).min(n - 2),
-            None => self
-                .x
-                .partition_point(|&v| v <= x)
-                .saturating_sub(1)
-                .min(n - 2),
-        };
-        while i > 0 && self.x[i] > x {
+            Some((x0, inv_dx)) => ((x - x0) * inv_dx) as u32 as usize,
+            None => segs.partition_point(|g| g.x[1] <= x),
+        }
+        .min(n - 1);
+        while i > 0 && segs[i].x[0] > x {
             i -= 1;
         }
-        while i + 2 < n && self.x[i + 1] <= x {
+        while i + 1 < n && segs[i].x[1] <= x {
             i += 1;
         }
-        Some(i)
+        segs.get(i)
+    }
+
+    /// The end height held outside the table (the first one for NaN).
+    fn held_height_m(&self, track: Track, x_m: f64) -> f64 {
+        let z = self.heights_m(track);
+        let end = if self.x.last().is_some_and(|&e| x_m >= e) {
+            z.last()
+        } else {
+            z.first()
+        };
+        end.copied().unwrap_or(0.0)
     }
 }
 
 impl RoadProfile for TabulatedRoad {
     #[inline]
     fn height_m(&self, track: Track, x_m: f64) -> f64 {
-        let z = self.heights_m(track);
+        let k = track_index(track);
         match self.segment(x_m) {
-            Some(i) => {
-                let w = (x_m - self.x[i]) / (self.x[i + 1] - self.x[i]);
-                z[i] + w * (z[i + 1] - z[i])
-            }
-            None if x_m >= self.x[self.x.len() - 1] => z[z.len() - 1],
-            None => z[0],
+            Some(g) => g.z[k] + g.weight(x_m) * g.dz[k],
+            None => self.held_height_m(track, x_m),
         }
     }
     #[inline]
     fn slope(&self, track: Track, x_m: f64) -> f64 {
-        match self.segment(x_m) {
-            Some(i) => self.slopes[i][track_index(track)],
-            None => 0.0,
-        }
+        self.segment(x_m)
+            .map_or(0.0, |g| g.slope[track_index(track)])
     }
     #[inline]
     fn height_and_slope(&self, track: Track, x_m: f64) -> (f64, f64) {
-        let z = self.heights_m(track);
+        let k = track_index(track);
         match self.segment(x_m) {
-            Some(i) => {
-                let dx = self.x[i + 1] - self.x[i];
-                (
-                    z[i] + (x_m - self.x[i]) / dx * (z[i + 1] - z[i]),
-                    self.slopes[i][track_index(track)],
-                )
-            }
-            None => (self.height_m(track, x_m), 0.0),
+            Some(g) => (g.z[k] + g.weight(x_m) * g.dz[k], g.slope[k]),
+            None => (self.held_height_m(track, x_m), 0.0),
         }
     }
     /// Both tracks share the distance grid: one segment search and one interpolation
@@ -305,18 +334,14 @@ impl RoadProfile for TabulatedRoad {
     #[inline]
     fn both_tracks(&self, x_m: f64) -> ([f64; 2], [f64; 2]) {
         match self.segment(x_m) {
-            Some(i) => {
-                let w = (x_m - self.x[i]) / (self.x[i + 1] - self.x[i]);
-                let (l, r) = (&self.left, &self.right);
-                (
-                    [l[i] + w * (l[i + 1] - l[i]), r[i] + w * (r[i + 1] - r[i])],
-                    self.slopes[i],
-                )
+            Some(g) => {
+                let w = g.weight(x_m);
+                ([g.z[0] + w * g.dz[0], g.z[1] + w * g.dz[1]], g.slope)
             }
             None => (
                 [
-                    self.height_m(Track::Left, x_m),
-                    self.height_m(Track::Right, x_m),
+                    self.held_height_m(Track::Left, x_m),
+                    self.held_height_m(Track::Right, x_m),
                 ],
                 [0.0; 2],
             ),
@@ -324,7 +349,7 @@ impl RoadProfile for TabulatedRoad {
     }
 }
 
-/// Column of a track in the per-segment slope table.
+/// Index of a track in a segment's `[left, right]` pairs.
 #[inline]
 fn track_index(track: Track) -> usize {
     match track {

@@ -71,6 +71,29 @@ pub trait WheelRoad {
     /// order FL, FR, RL, RR at time `t_s`; the two slices have the same length (1 for a
     /// quarter car, which is the front-left tire). Must not allocate.
     fn sample(&self, t_s: f64, height_m: &mut [f64], velocity_mps: &mut [f64]);
+
+    /// [`Self::sample`] at each time of `t_s` for `n_tires` tires: row k (entries
+    /// k·n … (k+1)·n − 1 of `height_m` and `velocity_mps`) is time `t_s[k]`; rows past
+    /// the shorter of the three are left alone. One dynamic call serves many times (a
+    /// plant looks a control step's stage times up at once), and in this default body
+    /// `sample` is a static call that can inline. Must not allocate.
+    fn sample_times(
+        &self,
+        t_s: &[f64],
+        n_tires: usize,
+        height_m: &mut [f64],
+        velocity_mps: &mut [f64],
+    ) {
+        if n_tires == 0 {
+            return;
+        }
+        let rows = height_m
+            .chunks_exact_mut(n_tires)
+            .zip(velocity_mps.chunks_exact_mut(n_tires));
+        for (&t, (h, v)) in t_s.iter().zip(rows) {
+            self.sample(t, h, v);
+        }
+    }
 }
 
 /// A flat road: zero height everywhere.

@@ -86,24 +86,33 @@ impl<R: RoadProfile> WheelInputs<R> {
 impl<R: RoadProfile> WheelRoad for WheelInputs<R> {
     #[inline]
     fn sample(&self, t_s: f64, height_m: &mut [f64], velocity_mps: &mut [f64]) {
-        let n = height_m.len().min(velocity_mps.len()).min(4);
-        if n == 1 {
-            // A quarter car: the right track would be wasted work.
-            let (h, s) = self
-                .profile
-                .height_and_slope(TRACKS[0], self.tire_position_m(0, t_s));
-            height_m[0] = h;
-            velocity_mps[0] = self.speed_mps * s;
+        if let (Ok(z), Ok(v)) = (
+            <&mut [f64; 4]>::try_from(&mut *height_m),
+            <&mut [f64; 4]>::try_from(&mut *velocity_mps),
+        ) {
+            // A full car: both tires of an axle are at the same distance, so one two-track
+            // lookup serves the axle.
+            for axle in 0..2 {
+                let (h, s) = self
+                    .profile
+                    .both_tracks(self.tire_position_m(2 * axle, t_s));
+                for side in 0..2 {
+                    z[2 * axle + side] = h[side];
+                    v[2 * axle + side] = self.speed_mps * s[side];
+                }
+            }
             return;
         }
-        // Both tires of an axle are at the same distance: one two-track lookup per axle.
-        let mut axle = ([0.0; 2], [0.0; 2]);
-        for i in 0..n {
-            if i % 2 == 0 {
-                axle = self.profile.both_tracks(self.tire_position_m(i, t_s));
-            }
-            height_m[i] = axle.0[i % 2];
-            velocity_mps[i] = self.speed_mps * axle.1[i % 2];
+        for (i, (z, v)) in height_m
+            .iter_mut()
+            .zip(velocity_mps.iter_mut())
+            .take(4)
+            .enumerate()
+        {
+            let x = self.tire_position_m(i, t_s);
+            let (h, s) = self.profile.height_and_slope(TRACKS[i], x);
+            *z = h;
+            *v = self.speed_mps * s;
         }
     }
 }
