@@ -1,6 +1,6 @@
 //! The 7-DOF full vehicle of vehicle.md §1.2 (ISO 8855 axes, small angles).
 
-use crate::corner::CornerModel;
+use crate::corner::{CornerModel, CornerModels4};
 use crate::error::{ParamError, SensorError, StepError};
 use crate::force_element::{ELEMENT_STATES, ElementState, ForceElement};
 use crate::integrate::{Integrator, rk4_step_between, stage_times};
@@ -14,6 +14,8 @@ use nalgebra::{DMatrix, SVector};
 /// Number of vehicle states.
 pub const FULL_CAR_STATES: usize = 14;
 const NX: usize = FULL_CAR_STATES + 4 * ELEMENT_STATES;
+/// Substeps whose road inputs the passive step looks up together (see `step_passive`).
+const ROAD_BATCH: usize = 10;
 type X = SVector<f64, NX>;
 
 /// Quantities evaluated with a state derivative (end-of-step outputs).
@@ -24,6 +26,23 @@ struct Aux {
     susp: [f64; 4],
     element: [f64; 4],
     road: [f64; 4],
+}
+
+/// Body accelerations per axle force sum, the corners being at x = (a, a, −b, −b) and
+/// y = (t_f/2, −t_f/2, t_r/2, −t_r/2): `θ̈ = (b/I_yy)(F_3 + F_4) − (a/I_yy)(F_1 + F_2)`,
+/// `φ̈ = (t_f/2I_xx)(F_1 − F_2) + (t_r/2I_xx)(F_3 − F_4)`.
+#[derive(Debug, Clone, Copy)]
+struct BodyGain {
+    /// 1/m, 1/kg.
+    heave: f64,
+    /// a/I_yy, 1/(kg·m).
+    pitch_front: f64,
+    /// b/I_yy, 1/(kg·m).
+    pitch_rear: f64,
+    /// t_f/(2 I_xx), 1/(kg·m).
+    roll_front: f64,
+    /// t_r/(2 I_xx), 1/(kg·m).
+    roll_rear: f64,
 }
 
 /// The 7-DOF full vehicle: heave z, pitch θ (+ nose down), roll φ (+ left up) and four
@@ -39,12 +58,15 @@ struct Aux {
 pub struct FullCar {
     params: FullCarParams,
     corners: [CornerModel; 4],
+    /// The same, transposed for the derivative.
+    corner_models: CornerModels4,
     pos_x: [f64; 4],
     pos_y: [f64; 4],
     /// −k_arb/t² on the left corners, +k_arb/t² on the right, N/m.
     arb_signed: [f64; 4],
-    /// 1 / (m, I_yy, I_xx, m_u1 … m_u4).
-    inv_mass: [f64; 7],
+    body_gain: BodyGain,
+    /// 1 / m_u1 … m_u4.
+    inv_unsprung: [f64; 4],
     integrator: Integrator,
     steps: u64,
     x: X,
@@ -70,13 +92,18 @@ impl FullCar {
         ];
         Ok(Self {
             arb_signed: [-arb[0], arb[0], -arb[1], arb[1]],
+            corner_models: CornerModels4::new(&corners),
             corners,
             pos_x: [a, a, -b, -b],
             pos_y: [0.5 * tf, -0.5 * tf, 0.5 * tr, -0.5 * tr],
-            inv_mass: [
-                1.0 / params.sprung_mass_kg,
-                1.0 / params.pitch_inertia_kgm2,
-                1.0 / params.roll_inertia_kgm2,
+            body_gain: BodyGain {
+                heave: 1.0 / params.sprung_mass_kg,
+                pitch_front: a / params.pitch_inertia_kgm2,
+                pitch_rear: b / params.pitch_inertia_kgm2,
+                roll_front: 0.5 * tf / params.roll_inertia_kgm2,
+                roll_rear: 0.5 * tr / params.roll_inertia_kgm2,
+            },
+            inv_unsprung: [
                 1.0 / params.front.unsprung_mass_kg,
                 1.0 / params.front.unsprung_mass_kg,
                 1.0 / params.rear.unsprung_mass_kg,
@@ -117,24 +144,33 @@ impl FullCar {
         if AUX {
             aux.road = *zr;
         }
+        // The sums are grouped into short chains of dependent operations: the velocity
+        // terms (the last to come out of the previous RK4 stage) enter last, the corner
+        // forces are summed per axle and the body gains are folded into the constants.
+        // Summed left to right as in the type's doc, the passive step measured ~15 %
+        // slower; the two orders differ by rounding only.
         let (z, th, ph) = (x[0], x[1], x[2]);
         let (vz, vth, vph) = (x[7], x[8], x[9]);
         let mut s = [0.0; 4];
         let mut v = [0.0; 4];
         for i in 0..4 {
-            s[i] = z - self.pos_x[i] * th + self.pos_y[i] * ph - x[3 + i];
-            v[i] = vz - self.pos_x[i] * vth + self.pos_y[i] * vph - x[10 + i];
+            s[i] = (z - x[3 + i]) + (self.pos_y[i] * ph - self.pos_x[i] * th);
+            v[i] = (vz - x[10 + i]) + (self.pos_y[i] * vph - self.pos_x[i] * vth);
         }
-        let mut sum_f = 0.0;
-        let mut sum_xf = 0.0;
-        let mut sum_yf = 0.0;
+        let c = &self.corner_models;
+        let spring = c.spring_force_n(&s, linear);
+        let damper = c.damper_force_n(&v, linear);
+        let tire = c.tire_force_n(
+            &std::array::from_fn(|i| zr[i] - x[3 + i]),
+            &std::array::from_fn(|i| vzr[i] - x[10 + i]),
+            linear,
+        );
+        let mut f = [0.0; 4];
         for i in 0..4 {
-            let c = &self.corners[i];
-            let mut f = c.suspension_force_n(s[i], v[i], linear) + u[i];
             // Anti-roll bar: ∓ (k_arb / t²) (s_L − s_R) on the left / right corner.
             let axle = i / 2;
             let d = s[2 * axle] - s[2 * axle + 1];
-            f += self.arb_signed[i] * d;
+            let mut fi = spring[i] + u[i] + self.arb_signed[i] * d;
             if N >= NX
                 && let Some(Some(e)) = elements.get(i)
             {
@@ -146,24 +182,25 @@ impl FullCar {
                 if AUX {
                     aux.element[i] = fe;
                 }
-                f += fe;
+                fi += fe;
                 for k in 0..ELEMENT_STATES {
                     dx[off + k] = rate[k];
                 }
             }
-            let ft = c.tire_force_n(zr[i] - x[3 + i], vzr[i] - x[10 + i], linear);
+            fi += damper[i];
+            let ft = tire[i];
             if AUX {
-                aux.susp[i] = f;
+                aux.susp[i] = fi;
                 aux.tire[i] = ft;
             }
-            sum_f += f;
-            sum_xf += self.pos_x[i] * f;
-            sum_yf += self.pos_y[i] * f;
-            dx[10 + i] = (ft - f) * self.inv_mass[3 + i];
+            f[i] = fi;
+            dx[10 + i] = (ft - fi) * self.inv_unsprung[i];
         }
-        dx[7] = sum_f * self.inv_mass[0];
-        dx[8] = -sum_xf * self.inv_mass[1];
-        dx[9] = sum_yf * self.inv_mass[2];
+        let g = &self.body_gain;
+        let (front, rear) = (f[0] + f[1], f[2] + f[3]);
+        dx[7] = (front + rear) * g.heave;
+        dx[8] = rear * g.pitch_rear - front * g.pitch_front;
+        dx[9] = (f[0] - f[1]) * g.roll_front + (f[2] - f[3]) * g.roll_rear;
         for k in 0..7 {
             dx[k] = x[7 + k];
         }
@@ -177,41 +214,59 @@ impl FullCar {
 
     /// The passive step: RK4 over the 14 vehicle states only (no element states to carry).
     ///
-    /// Each substep looks the road up at its midpoint and end before the stages: the
-    /// lookups do not depend on the state, so they overlap the serial chain of derivative
-    /// evaluations, which sets the speed. The end-time lookup serves the next substep's
-    /// start, the same number. The RK4 formula is `rk4_step_between`'s, written out because
-    /// LLVM does not inline a closure over `deriv` into its four call sites there (inlined,
-    /// the step measured 10–20 % faster).
+    /// The road is looked up for a batch of substeps (all ten by default) in one call,
+    /// before their stages: the lookups do not depend on the state, a dynamic call per
+    /// lookup costs about as much as the lookup, and a call between stages makes every
+    /// live vector register go through the stack. The end-time lookup of one substep serves
+    /// the next one's start, the same number. The RK4 formula is `rk4_step_between`'s,
+    /// written out because LLVM does not inline a closure over `deriv` into its four call
+    /// sites there (not inlined, the step measured ~25 % slower).
     fn step_passive(&mut self, road: &dyn WheelRoad, u: &[f64; 4]) -> Result<(), StepError> {
         type Xp = SVector<f64, FULL_CAR_STATES>;
         let t0 = self.time_s();
         let h = self.integrator.substep_s();
+        let n = self.integrator.substeps();
+        let times = |k: usize| stage_times(t0 + k as f64 * h, t0 + (k + 1) as f64 * h);
         let mut x = Xp::from_column_slice(&self.x.as_slice()[..FULL_CAR_STATES]);
-        // Road heights and velocities at the stage times [start, midpoint, end].
-        let mut zr = [[0.0; 4]; 3];
-        let mut vzr = [[0.0; 4]; 3];
+        // Road heights and velocities at the start of the batch, then at the midpoint and
+        // end of each of its substeps.
+        let mut zr = [[0.0; 4]; 2 * ROAD_BATCH + 1];
+        let mut vzr = [[0.0; 4]; 2 * ROAD_BATCH + 1];
         road.sample(t0, &mut zr[0], &mut vzr[0]);
         let mut t_end = t0;
-        for k in 0..self.integrator.substeps() {
-            let tk = t0 + k as f64 * h;
-            let tk1 = t0 + (k + 1) as f64 * h;
-            let [_, tm, _] = stage_times(tk, tk1);
-            road.sample(tm, &mut zr[1], &mut vzr[1]);
-            road.sample(tk1, &mut zr[2], &mut vzr[2]);
-            let f = |s: usize, xs: &Xp| {
-                self.deriv::<FULL_CAR_STATES, false>(xs, &zr[s], &vzr[s], u, &[], false)
-                    .0
-            };
-            let hk = tk1 - tk;
-            let k1 = f(0, &x);
-            let k2 = f(1, &(x + k1 * (0.5 * hk)));
-            let k3 = f(1, &(x + k2 * (0.5 * hk)));
-            let k4 = f(2, &(x + k3 * hk));
-            x += (k1 + (k2 + k3) * 2.0 + k4) * (hk / 6.0);
-            zr[0] = zr[2];
-            vzr[0] = vzr[2];
-            t_end = tk1;
+        let mut k0 = 0;
+        while k0 < n {
+            let m = (n - k0).min(ROAD_BATCH);
+            let mut t = [0.0; 2 * ROAD_BATCH];
+            for j in 0..m {
+                let [_, tm, t1] = times(k0 + j);
+                t[2 * j] = tm;
+                t[2 * j + 1] = t1;
+            }
+            road.sample_times(
+                &t[..2 * m],
+                4,
+                zr[1..].as_flattened_mut(),
+                vzr[1..].as_flattened_mut(),
+            );
+            for j in 0..m {
+                let [tk, _, tk1] = times(k0 + j);
+                let f = |s: usize, xs: &Xp| {
+                    let s = 2 * j + s;
+                    self.deriv::<FULL_CAR_STATES, false>(xs, &zr[s], &vzr[s], u, &[], false)
+                        .0
+                };
+                let hk = tk1 - tk;
+                let k1 = f(0, &x);
+                let k2 = f(1, &(x + k1 * (0.5 * hk)));
+                let k3 = f(1, &(x + k2 * (0.5 * hk)));
+                let k4 = f(2, &(x + k3 * hk));
+                x += (k1 + (k2 + k3) * 2.0 + k4) * (hk / 6.0);
+                t_end = tk1;
+            }
+            zr[0] = zr[2 * m];
+            vzr[0] = vzr[2 * m];
+            k0 += m;
         }
         if x.iter().any(|v| !v.is_finite()) {
             return Err(StepError::Diverged { t_s: t0 });

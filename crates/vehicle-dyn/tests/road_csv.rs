@@ -146,3 +146,27 @@ fn both_tracks_is_two_single_track_lookups_bit_for_bit() {
         }
     }
 }
+
+#[test]
+fn sample_times_is_sample_at_each_time() {
+    let w = WheelInputs::new(
+        perryman3_surrogate(PERRYMAN3_SURROGATE_SEED),
+        20.0 / 3.6,
+        3.3,
+    )
+    .starting_at(3.3);
+    let times = [0.0, 0.0005, 0.001, 7.25, 1e3];
+    for n in [1, 4] {
+        let (mut z, mut v) = (vec![9.0; 5 * n + 1], vec![9.0; 5 * n + 1]);
+        w.sample_times(&times, n, &mut z, &mut v);
+        for (k, &t) in times.iter().enumerate() {
+            let (mut zk, mut vk) = (vec![0.0; n], vec![0.0; n]);
+            w.sample(t, &mut zk, &mut vk);
+            assert_eq!(&z[k * n..(k + 1) * n], &zk[..], "n {n}, t {t}");
+            assert_eq!(&v[k * n..(k + 1) * n], &vk[..], "n {n}, t {t}");
+        }
+        // The incomplete last row is left alone.
+        assert_eq!((z[5 * n], v[5 * n]), (9.0, 9.0));
+    }
+    w.sample_times(&times, 0, &mut [], &mut []);
+}
