@@ -86,6 +86,23 @@ impl<R: RoadProfile> WheelInputs<R> {
 impl<R: RoadProfile> WheelRoad for WheelInputs<R> {
     #[inline]
     fn sample(&self, t_s: f64, height_m: &mut [f64], velocity_mps: &mut [f64]) {
+        if let (Ok(z), Ok(v)) = (
+            <&mut [f64; 4]>::try_from(&mut *height_m),
+            <&mut [f64; 4]>::try_from(&mut *velocity_mps),
+        ) {
+            // A full car: both tires of an axle are at the same distance, so one two-track
+            // lookup serves the axle.
+            for axle in 0..2 {
+                let (h, s) = self
+                    .profile
+                    .both_tracks(self.tire_position_m(2 * axle, t_s));
+                for side in 0..2 {
+                    z[2 * axle + side] = h[side];
+                    v[2 * axle + side] = self.speed_mps * s[side];
+                }
+            }
+            return;
+        }
         for (i, (z, v)) in height_m
             .iter_mut()
             .zip(velocity_mps.iter_mut())
