@@ -16,22 +16,43 @@ pub(crate) fn norm1(a: MatRef<'_, f64>) -> f64 {
 pub(crate) fn inv_norm1_estimate(
     n: usize,
     mut solve: impl FnMut(MatMut<'_, f64>),
-    mut solve_t: impl FnMut(MatMut<'_, f64>),
+    solve_t: impl FnMut(MatMut<'_, f64>),
 ) -> f64 {
     if n == 0 {
         return 0.0;
     }
     // The first iterate and Higham's extra test vector go through one solve together: for
     // the small matrices here a solve costs its call overhead more than its flops.
-    let mut first = Mat::<f64>::from_fn(n, 2, |i, j| {
+    let mut first = estimate_start(n);
+    solve(first.as_mut());
+    inv_norm1_estimate_from(first.as_ref(), solve, solve_t)
+}
+
+/// The two vectors the estimator starts from (`n × 2`): the first iterate `1/n` and
+/// Higham's alternating-sign vector. A caller with other right-hand sides for the same
+/// matrix can solve them in the same call and hand the two solved columns to
+/// [`inv_norm1_estimate_from`].
+pub(crate) fn estimate_start(n: usize) -> Mat<f64> {
+    Mat::<f64>::from_fn(n, 2, |i, j| {
         if j == 0 {
             1.0 / n as f64
         } else {
             let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
             sign * (1.0 + i as f64 / (n.max(2) - 1) as f64)
         }
-    });
-    solve(first.as_mut());
+    })
+}
+
+/// [`inv_norm1_estimate`] given `A⁻¹` applied to the two columns of [`estimate_start`].
+pub(crate) fn inv_norm1_estimate_from(
+    first: MatRef<'_, f64>,
+    mut solve: impl FnMut(MatMut<'_, f64>),
+    mut solve_t: impl FnMut(MatMut<'_, f64>),
+) -> f64 {
+    let n = first.nrows();
+    if n == 0 {
+        return 0.0;
+    }
     let alt_norm: f64 = first.col(1).iter().map(|v| v.abs()).sum::<f64>() * 2.0 / (3.0 * n as f64);
     if !alt_norm.is_finite() {
         return f64::INFINITY;

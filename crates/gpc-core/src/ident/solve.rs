@@ -5,7 +5,7 @@ use super::data::Prepared;
 use super::gram;
 use super::spec::{ArxSpec, Layout, LstsqMethod, SolverUsed};
 use crate::error::{Channel, IdentificationError};
-use crate::linalg::{inv_norm1_estimate, norm1};
+use crate::linalg::{estimate_start, inv_norm1_estimate, inv_norm1_estimate_from, norm1};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::cholesky_in_place;
 use faer::linalg::householder::{
@@ -82,37 +82,33 @@ pub(crate) fn normal_equations(
     let reg_mean: Vec<f64> = reg.iter().map(|&e| mean(e)).collect();
     let tgt_mean: Vec<f64> = tgt.iter().map(|&e| mean(e)).collect();
     let n = reg.len();
-    let mut a = Mat::<f64>::zeros(n, n);
-    for (j, &ej) in reg.iter().enumerate() {
-        let src = gram
-            .col(ej)
-            .try_as_col_major()
-            .expect("contiguous Gram")
-            .as_slice();
-        let shift = weight * reg_mean[j];
-        let dst = a.col_as_slice_mut(j);
+    // Column by column, each a few slice copies (one per run of consecutive extended
+    // indices), then the centring as one pass.
+    let gather = |src: &[f64], dst: &mut [f64], shift: f64| {
+        let mut pos = 0;
+        for &(start, len) in &layout.regressor_runs {
+            dst[pos..pos + len].copy_from_slice(&src[start..start + len]);
+            pos += len;
+        }
         if centre {
-            for ((d, &ei), mu) in dst.iter_mut().zip(reg).zip(&reg_mean) {
-                *d = src[ei] - shift * mu;
-            }
-        } else {
-            for (d, &ei) in dst.iter_mut().zip(reg) {
-                *d = src[ei];
+            for (d, mu) in dst.iter_mut().zip(&reg_mean) {
+                *d -= shift * mu;
             }
         }
+    };
+    let column = |e: usize| {
+        gram.col(e)
+            .try_as_col_major()
+            .expect("contiguous Gram")
+            .as_slice()
+    };
+    let mut a = Mat::<f64>::zeros(n, n);
+    for (j, &ej) in reg.iter().enumerate() {
+        gather(column(ej), a.col_as_slice_mut(j), weight * reg_mean[j]);
     }
     let mut b = Mat::<f64>::zeros(n, tgt.len());
     for (t, &et) in tgt.iter().enumerate() {
-        let src = gram
-            .col(et)
-            .try_as_col_major()
-            .expect("contiguous Gram")
-            .as_slice();
-        let shift = weight * tgt_mean[t];
-        let dst = b.col_as_slice_mut(t);
-        for ((d, &ei), mu) in dst.iter_mut().zip(reg).zip(&reg_mean) {
-            *d = src[ei] - shift * mu;
-        }
+        gather(column(et), b.col_as_slice_mut(t), weight * tgt_mean[t]);
     }
     let yy: Vec<f64> = tgt
         .iter()
@@ -281,13 +277,23 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
     let shift = spec.ridge * w;
     let norm = shifted_norm1(a.as_ref(), shift);
     let l = cholesky_owned(a, shift)?;
-    let condition = gram_condition_from_norm(norm, l.as_ref());
+    // The normal-equation solution and the condition estimator's first two solves share
+    // one call (the solution is wasted if the estimate then rules the path out).
+    let n = layout.regressors.len();
+    let mut rhs = Mat::<f64>::zeros(n, m + 2);
+    rhs.subcols_mut(0, m).copy_from(&b);
+    rhs.subcols_mut(m, 2).copy_from(estimate_start(n));
+    cholesky_solve(l.as_ref(), rhs.as_mut());
+    let inv = inv_norm1_estimate_from(
+        rhs.subcols(m, 2),
+        |x| cholesky_solve(l.as_ref(), x),
+        |x| cholesky_solve(l.as_ref(), x),
+    );
+    let condition = (norm * inv).sqrt();
     if !(condition.is_finite() && condition <= spec.gram_cond_limit) {
         return None;
     }
-    let n = layout.regressors.len();
-    let mut theta = b;
-    cholesky_solve(l.as_ref(), theta.as_mut());
+    let mut theta = rhs.subcols(0, m).to_owned();
 
     // Iterative refinement against the data itself (corrected semi-normal equations): the
     // residual is computed from the strided view of the samples, so the result reaches

@@ -273,6 +273,9 @@ pub(crate) struct Layout {
     pub regressors: Vec<usize>,
     /// extended index of every target (y(k))
     pub targets: Vec<usize>,
+    /// `regressors` as runs `(first extended index, length)` of consecutive indices, so
+    /// that gathers from the extended Gram are slice copies
+    pub regressor_runs: Vec<(usize, usize)>,
 }
 
 impl Layout {
@@ -296,6 +299,13 @@ impl Layout {
             regressors.extend((0..nc).map(|c| ext(lag, c)));
         }
         let targets = (0..m).map(|a| ext(0, rc + rd + a)).collect();
+        let mut regressor_runs: Vec<(usize, usize)> = Vec::new();
+        for &e in &regressors {
+            match regressor_runs.last_mut() {
+                Some((start, len)) if *start + *len == e => *len += 1,
+                _ => regressor_runs.push((e, 1)),
+            }
+        }
         Self {
             p,
             m,
@@ -305,6 +315,7 @@ impl Layout {
             nc,
             regressors,
             targets,
+            regressor_runs,
         }
     }
 
