@@ -13,8 +13,10 @@ segment slope. Times:
 2. scipy.integrate.solve_ivp (RK45, default tolerances rtol 1e-3 / atol 1e-6, and a tighter
    rtol 1e-6 / atol 1e-9 run), the road interpolated inside the right-hand side;
 3. Rust: `cargo run --release -p vehicle-dyn --example full_car_timing` (built first, outside
-   the timing), the nonlinear plant (lift-off, bump stops; neither is reached on this road at
-   this speed, so it is the same linear model) with 10 RK4 substeps per 0.01 s step.
+   the timing), the nonlinear plant (tire lift-off, bump stops) with 10 RK4 substeps per
+   0.01 s step. The tires do lift off on this road at 20 km/h, so the final states differ
+   from the linear numpy model's; a second, linear-regime run (road scaled by 0.1) checks
+   that the two agree to rounding.
 
 It prints the wall times, the real-time factors and the ratios, and the largest difference
 between the numpy RK4 and Rust final states (the same algorithm and step: they should agree
