@@ -348,7 +348,7 @@ pub(crate) fn prepare(
     for s in &mut scale {
         *s = channel_scale(spec.scale_channels, (*s / samples as f64).sqrt());
     }
-    let mut z = vec![0.0; samples * nc];
+    let mut z = super::scratch::take(samples * nc);
     let mut segments = Vec::with_capacity(experiments.len());
     let mut start = 0;
     // Blocks of rows, so that each source column is read in order while the block of the

@@ -21,9 +21,9 @@ pub(crate) fn xt_view(z_segment: &[f64], nc: usize, p: usize) -> MatRef<'_, f64>
     MatRef::from_column_major_slice_with_stride(z_segment, nc * (p + 1), windows, nc)
 }
 
-/// Adds one experiment's Gram matrix to `gram` (`n_ext × n_ext` column-major, both
-/// triangles) and its
-/// window sums `Σ_k x(k)` to `sums`. `base` is scratch of size `n_ext × n_c`.
+/// Writes one piece's Gram matrix into `gram` (`n_ext × n_ext` column-major, both
+/// triangles; every entry is overwritten) and adds its window sums `Σ_k x(k)` to `sums`.
+/// `base` is scratch of size `n_ext × n_c`.
 pub(crate) fn accumulate(
     z_segment: &[f64],
     nc: usize,
@@ -46,60 +46,50 @@ pub(crate) fn accumulate(
         1.0,
         Par::Seq,
     );
+    // The GEMM computes (c₁, c₂) and (c₂, c₁) of the newest diagonal block separately;
+    // make it exactly symmetric so the Gram matrix is.
+    let last = p * nc;
+    for c2 in 0..nc {
+        for c1 in 0..c2 {
+            let v = 0.5 * (base[(last + c2, c1)] + base[(last + c1, c2)]);
+            base[(last + c2, c1)] = v;
+            base[(last + c1, c2)] = v;
+        }
+    }
     let z = |k: usize, c: usize| z_segment[k * nc + c];
-    let row = |k: usize| &z_segment[k * nc..(k + 1) * nc];
-    let g = gram;
-    // For each lag difference Δ = b₁ − b₂ keep the whole n_c × n_c block E (column-major,
-    // E[c₁ + c₂·n_c]) and slide it one slot older at a time with a rank-2 update: the
-    // sample entering at the head minus the one leaving at the tail.
-    let mut e = vec![0.0; nc * nc];
-    for delta in 0..=p {
-        for c2 in 0..nc {
-            for c1 in 0..nc {
-                e[c1 + c2 * nc] = base[((p - delta) * nc + c2, c1)];
+    // Entry i < p·n_c of the extended regressor of the first window is z[i], and of the
+    // window after the last one z[W·n_c + i]: the samples entering and leaving.
+    let head = &z_segment[..last];
+    let tail = &z_segment[windows * nc..windows * nc + last];
+    // Column by column from the newest: the newest block row comes from `base` (by
+    // symmetry), every other entry on or below the block diagonal from the entry one slot
+    // newer, G[i, j] = G[i + n_c, j + n_c] + z_i z_j − t_i t_j (the sample entering at the
+    // head minus the one leaving at the tail), a contiguous loop over the column.
+    for j in (0..n_ext).rev() {
+        let (left, right) = gram.split_at_mut((j + 1) * n_ext);
+        let col = &mut left[j * n_ext..];
+        for c1 in 0..nc {
+            col[last + c1] = base[(j, c1)];
+        }
+        let lo = (j / nc) * nc;
+        if lo < last {
+            let newer = &right[(nc - 1) * n_ext..nc * n_ext];
+            let (hj, tj) = (head[j], tail[j]);
+            for (((g, &src), &hi), &ti) in col[lo..last]
+                .iter_mut()
+                .zip(&newer[lo + nc..])
+                .zip(&head[lo..last])
+                .zip(&tail[lo..last])
+            {
+                *g = src + (hi * hj - ti * tj);
             }
         }
-        if delta == 0 {
-            // The GEMM computes (c₁, c₂) and (c₂, c₁) separately; make the block exactly
-            // symmetric so the Gram matrix is.
-            for c2 in 0..nc {
-                for c1 in 0..c2 {
-                    let v = 0.5 * (e[c1 + c2 * nc] + e[c2 + c1 * nc]);
-                    e[c1 + c2 * nc] = v;
-                    e[c2 + c1 * nc] = v;
-                }
-            }
-        }
-        let (mut b1, mut b2) = (p, p - delta);
-        loop {
-            // Block (b₁, b₂) of the Gram matrix and its mirror (b₂, b₁) = Eᵀ.
-            for c2 in 0..nc {
-                let col = (b2 * nc + c2) * n_ext + b1 * nc;
-                for (dst, v) in g[col..col + nc].iter_mut().zip(&e[c2 * nc..(c2 + 1) * nc]) {
-                    *dst += v;
-                }
-            }
-            if delta > 0 {
-                for c1 in 0..nc {
-                    let col = (b1 * nc + c1) * n_ext + b2 * nc;
-                    for c2 in 0..nc {
-                        g[col + c2] += e[c1 + c2 * nc];
-                    }
-                }
-            }
-            if b2 == 0 {
-                break;
-            }
-            b1 -= 1;
-            b2 -= 1;
-            let (h1, h2) = (row(b1), row(b2));
-            let (t1, t2) = (row(windows + b1), row(windows + b2));
-            for c2 in 0..nc {
-                let (hv, tv) = (h2[c2], t2[c2]);
-                for (c1, ev) in e[c2 * nc..(c2 + 1) * nc].iter_mut().enumerate() {
-                    *ev += h1[c1] * hv - t1[c1] * tv;
-                }
-            }
+    }
+    // The blocks above the block diagonal by symmetry.
+    for j in nc..n_ext {
+        let lo = (j / nc) * nc;
+        for i in 0..lo {
+            gram[j * n_ext + i] = gram[i * n_ext + j];
         }
     }
     // Window sums Σ_{k'} z_c(k'+b) from one running sum per channel, seeded by a single

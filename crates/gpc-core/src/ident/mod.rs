@@ -3,6 +3,7 @@
 
 pub(crate) mod data;
 mod gram;
+mod scratch;
 pub(crate) mod solve;
 pub(crate) mod spec;
 mod stream;
@@ -45,7 +46,9 @@ pub fn identify(
 ) -> Result<ArxModel, IdentificationError> {
     let layout = Layout::new(spec);
     let prep = data::prepare(spec, &layout, experiments)?;
-    let sol = solve::solve(spec, &layout, &prep)?;
+    let sol = solve::solve(spec, &layout, &prep);
+    scratch::give(prep.z);
+    let sol = sol?;
     Ok(assemble(spec, &layout, &sol, &prep.scale, &prep.mean))
 }
 

@@ -3,6 +3,7 @@
 
 use super::data::Prepared;
 use super::gram;
+use super::scratch;
 use super::spec::{ArxSpec, Layout, LstsqMethod, SolverUsed};
 use crate::error::{Channel, IdentificationError};
 use crate::linalg::{estimate_start, inv_norm1_estimate, inv_norm1_estimate_from, norm1};
@@ -55,8 +56,9 @@ pub(crate) fn solve(
 
 /// Centred Gram data shared by the batch and streaming solvers.
 pub(crate) struct NormalEquations {
-    /// `n_V × n_V` regressor Gram (centred if mean removal), without ridge.
-    pub a: Mat<f64>,
+    /// `n_V × n_V` regressor Gram (centred if mean removal), without ridge, column-major in
+    /// a buffer from [`scratch::take`].
+    pub a: Vec<f64>,
     /// `n_V × m` regressor–target cross products.
     pub b: Mat<f64>,
     /// Sums of squares about the mean of each target.
@@ -66,6 +68,14 @@ pub(crate) struct NormalEquations {
     /// Window means of regressors and targets (zero unless mean removal).
     pub reg_mean: Vec<f64>,
     pub tgt_mean: Vec<f64>,
+}
+
+impl NormalEquations {
+    /// The regressor Gram as a matrix view.
+    pub fn a_ref(&self) -> MatRef<'_, f64> {
+        let n = self.b.nrows();
+        MatRef::from_column_major_slice(&self.a, n, n)
+    }
 }
 
 /// Extracts the regression normal equations from an extended Gram and its window sums.
@@ -102,9 +112,9 @@ pub(crate) fn normal_equations(
             .expect("contiguous Gram")
             .as_slice()
     };
-    let mut a = Mat::<f64>::zeros(n, n);
-    for (j, &ej) in reg.iter().enumerate() {
-        gather(column(ej), a.col_as_slice_mut(j), weight * reg_mean[j]);
+    let mut a = scratch::take(n * n);
+    for (j, (&ej, dst)) in reg.iter().zip(a.chunks_exact_mut(n.max(1))).enumerate() {
+        gather(column(ej), dst, weight * reg_mean[j]);
     }
     let mut b = Mat::<f64>::zeros(n, tgt.len());
     for (t, &et) in tgt.iter().enumerate() {
@@ -134,11 +144,13 @@ pub(crate) fn normal_equations(
 
 /// Cholesky factor of `a + shift·I` (lower triangle), or `None` if not positive definite.
 pub(crate) fn cholesky(a: MatRef<'_, f64>, shift: f64) -> Option<Mat<f64>> {
-    cholesky_owned(a.to_owned(), shift)
+    let mut l = a.to_owned();
+    cholesky_in_place_shifted(l.as_mut(), shift)?;
+    Some(l)
 }
 
-/// [`cholesky`] factoring `a` in place.
-pub(crate) fn cholesky_owned(mut l: Mat<f64>, shift: f64) -> Option<Mat<f64>> {
+/// [`cholesky`] overwriting `l` (holding `a`) with the factor.
+pub(crate) fn cholesky_in_place_shifted(mut l: MatMut<'_, f64>, shift: f64) -> Option<()> {
     use faer::linalg::cholesky::llt::factor::{LltParams, cholesky_in_place_scratch};
     let n = l.nrows();
     for i in 0..n {
@@ -153,7 +165,7 @@ pub(crate) fn cholesky_owned(mut l: Mat<f64>, shift: f64) -> Option<Mat<f64>> {
     };
     let mut mem = MemBuffer::new(cholesky_in_place_scratch::<f64>(n, Par::Seq, params.into()));
     cholesky_in_place(
-        l.as_mut(),
+        l.rb_mut(),
         Default::default(),
         Par::Seq,
         MemStack::new(&mut mem),
@@ -162,9 +174,9 @@ pub(crate) fn cholesky_owned(mut l: Mat<f64>, shift: f64) -> Option<Mat<f64>> {
     .ok()?;
     // Zero the strict upper triangle so `l` is exactly the factor.
     for j in 1..n {
-        l.col_as_slice_mut(j)[..j].fill(0.0);
+        l.rb_mut().col_mut(j).subrows_mut(0, j).fill(0.0);
     }
-    Some(l)
+    Some(())
 }
 
 /// Solves `L Lᵀ x = rhs` in place.
@@ -246,7 +258,7 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
     let pieces = pieces(prep, p);
     let view = |piece: &Piece| &prep.z[piece.start * nc..(piece.start + piece.len) * nc];
     let accumulate = |piece: &Piece| {
-        let mut g = vec![0.0; n_ext * n_ext];
+        let mut g = scratch::take(n_ext * n_ext);
         let mut base = Mat::<f64>::zeros(n_ext, nc);
         let mut sums = vec![0.0; n_ext];
         gram::accumulate(view(piece), nc, p, &mut g, base.as_mut(), &mut sums);
@@ -265,29 +277,36 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
     };
     let windows = prep.windows(p);
     let w = windows as f64;
-    let g = MatRef::from_column_major_slice(&g, n_ext, n_ext);
     let NormalEquations {
-        a,
+        a: mut l_buf,
         b,
         tss,
         reg_mean,
         tgt_mean,
         ..
-    } = normal_equations(layout, g, &sums, w, spec.remove_mean);
+    } = normal_equations(
+        layout,
+        MatRef::from_column_major_slice(&g, n_ext, n_ext),
+        &sums,
+        w,
+        spec.remove_mean,
+    );
+    scratch::give(g);
+    let n = layout.regressors.len();
     let shift = spec.ridge * w;
-    let norm = shifted_norm1(a.as_ref(), shift);
-    let l = cholesky_owned(a, shift)?;
+    let norm = shifted_norm1(MatRef::from_column_major_slice(&l_buf, n, n), shift);
+    cholesky_in_place_shifted(MatMut::from_column_major_slice_mut(&mut l_buf, n, n), shift)?;
+    let l = MatRef::from_column_major_slice(&l_buf, n, n);
     // The normal-equation solution and the condition estimator's first two solves share
     // one call (the solution is wasted if the estimate then rules the path out).
-    let n = layout.regressors.len();
     let mut rhs = Mat::<f64>::zeros(n, m + 2);
     rhs.subcols_mut(0, m).copy_from(&b);
     rhs.subcols_mut(m, 2).copy_from(estimate_start(n));
-    cholesky_solve(l.as_ref(), rhs.as_mut());
+    cholesky_solve(l, rhs.as_mut());
     let inv = inv_norm1_estimate_from(
         rhs.subcols(m, 2),
-        |x| cholesky_solve(l.as_ref(), x),
-        |x| cholesky_solve(l.as_ref(), x),
+        |x| cholesky_solve(l, x),
+        |x| cholesky_solve(l, x),
     );
     let condition = (norm * inv).sqrt();
     if !(condition.is_finite() && condition <= spec.gram_cond_limit) {
@@ -392,7 +411,7 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
             -(grad_ext[(layout.regressors[i], a)] + shift * theta[(i, a)])
         });
         let mut delta = neg_grad.clone();
-        cholesky_solve(l.as_ref(), delta.as_mut());
+        cholesky_solve(l, delta.as_mut());
         // RSS after the step from the residual before it (no cancellation):
         // ‖r + Φδ‖² = ‖r‖² + 2 gᵀδ + δᵀAδ, with Aδ = −(g + shift·θ) − shift·δ from the
         // solve itself, so A is not needed after its factorisation.
@@ -422,6 +441,7 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
             break;
         }
     }
+    scratch::give(l_buf);
     let intercept = intercept(&tgt_mean, &reg_mean, theta.as_ref());
     Some(Solution {
         theta,

@@ -259,8 +259,8 @@ impl ArxAccumulator {
         let shift = spec.ridge * self.weight;
         let n = layout.regressors.len();
         let m = layout.m;
-        let chol = cholesky(ne.a.as_ref(), shift).and_then(|l| {
-            let cond = gram_condition(ne.a.as_ref(), shift, l.as_ref());
+        let chol = cholesky(ne.a_ref(), shift).and_then(|l| {
+            let cond = gram_condition(ne.a_ref(), shift, l.as_ref());
             (cond.is_finite() && cond <= STREAM_COND_LIMIT).then_some((l, cond))
         });
         let (theta, rank, condition, solver) = if let Some((l, cond)) = chol {
@@ -268,8 +268,8 @@ impl ArxAccumulator {
             cholesky_solve(l.as_ref(), theta.as_mut());
             (theta, n, cond, SolverUsed::StreamingCholesky)
         } else {
-            self.check_excitation(&ne.a)?;
-            let mut a = ne.a.clone();
+            self.check_excitation(&ne.a_ref().to_owned())?;
+            let mut a = ne.a_ref().to_owned();
             for i in 0..n {
                 a[(i, i)] += shift;
             }
@@ -306,7 +306,7 @@ impl ArxAccumulator {
                 for i in 0..n {
                     v -= 2.0 * theta[(i, a)] * ne.b[(i, a)];
                     for j in 0..n {
-                        v += theta[(i, a)] * ne.a[(i, j)] * theta[(j, a)];
+                        v += theta[(i, a)] * ne.a_ref()[(i, j)] * theta[(j, a)];
                     }
                 }
                 v.max(0.0)
