@@ -127,6 +127,10 @@ fn prediction_error_recovers_within_5_s_after_a_mass_step() {
         .find(|h| h.1 <= 2.0 * pre)
         .map(|h| h.0 - step_at);
     let recovered = recovered.expect("the prediction error never came back");
+    println!(
+        "prediction error: pre-step {pre:.3e}, peak {peak:.3e}, back within 2x after {:.2} s",
+        recovered as f64 * 0.01
+    );
     assert!(
         recovered <= 500,
         "recovered after {} s",
@@ -136,6 +140,7 @@ fn prediction_error_recovers_within_5_s_after_a_mass_step() {
     // The adapted model knows the heavier body: the direct force-to-acceleration term
     // β0 = 1/m_s (outputs: acceleration in m/s²).
     let b0 = ctl.model().beta(0)[(0, 0)];
+    println!("adapted β0 = {b0:.4e} (1/400 kg = {:.4e})", 1.0 / 400.0);
     assert!(
         (b0 - 1.0 / 400.0).abs() < 0.1 / 400.0,
         "β0 = {b0}, 1/400 = {}",
