@@ -1012,18 +1012,12 @@ impl PyQuarterCar {
     ) -> PyResult<PyClassInitializer<Self>> {
         let base = match toml {
             Some(path) => QuarterCarParams::from_toml_file(&path).map_err(vehicle_err)?,
-            None => match preset {
-                "hmmwv_modified_front" => QuarterCarParams::hmmwv_modified_front(),
-                "hmmwv_modified_rear" => QuarterCarParams::hmmwv_modified_rear(),
-                "astr_rig" => QuarterCarParams::astr_rig(),
-                "mathworks" => QuarterCarParams::mathworks(),
-                other => {
-                    return Err(verr(format!(
-                        "unknown quarter-car preset {other:?} (known: {})",
-                        QUARTER_PRESETS.join(", ")
-                    )));
-                }
-            },
+            None => QuarterCarParams::preset(&preset.replace('_', "-")).ok_or_else(|| {
+                verr(format!(
+                    "unknown quarter-car preset {preset:?} (known: {})",
+                    QUARTER_PRESETS.join(", ")
+                ))
+            })?,
         };
         let params = params_with(base, overrides)?;
         let plant = QuarterCar::new(&params, integrator_of(control_period_s, substeps)?)
@@ -1074,16 +1068,12 @@ impl PyFullCar {
     ) -> PyResult<PyClassInitializer<Self>> {
         let base = match toml {
             Some(path) => FullCarParams::from_toml_file(&path).map_err(vehicle_err)?,
-            None => match preset {
-                "hmmwv_modified" => FullCarParams::hmmwv_modified(),
-                "hmmwv_basic" => FullCarParams::hmmwv_basic(),
-                other => {
-                    return Err(verr(format!(
-                        "unknown full-car preset {other:?} (known: {})",
-                        FULL_PRESETS.join(", ")
-                    )));
-                }
-            },
+            None => FullCarParams::preset(&preset.replace('_', "-")).ok_or_else(|| {
+                verr(format!(
+                    "unknown full-car preset {preset:?} (known: {})",
+                    FULL_PRESETS.join(", ")
+                ))
+            })?,
         };
         let params = params_with(base, overrides)?;
         params.validate().map_err(vehicle_err)?;

@@ -829,14 +829,9 @@ impl Experiment {
 }
 
 /// Full-car preset names.
-pub const FULL_CAR_PRESETS: [&str; 2] = ["hmmwv-modified", "hmmwv-basic"];
+pub const FULL_CAR_PRESETS: [&str; 2] = vehicle_dyn::FullCarParams::PRESETS;
 /// Quarter-car preset names.
-pub const QUARTER_CAR_PRESETS: [&str; 4] = [
-    "hmmwv-modified-front",
-    "hmmwv-modified-rear",
-    "astr-rig",
-    "mathworks",
-];
+pub const QUARTER_CAR_PRESETS: [&str; 4] = vehicle_dyn::QuarterCarParams::PRESETS;
 
 fn finite(e: &Experiment, field: &str, v: f64) -> Result<(), ConfigError> {
     if v.is_finite() {

@@ -10,9 +10,8 @@ use vehicle_dyn::{FullCarParams, QuarterCarParams};
 pub fn describe() -> String {
     let mut s = String::from("full-car presets (vehicle.model = \"full-car\"):\n");
     for name in FULL_CAR_PRESETS {
-        let p = match name {
-            "hmmwv-basic" => FullCarParams::hmmwv_basic(),
-            _ => FullCarParams::hmmwv_modified(),
+        let Some(p) = FullCarParams::preset(name) else {
+            continue;
         };
         let _ = writeln!(
             s,
@@ -32,11 +31,8 @@ pub fn describe() -> String {
     }
     s.push_str("\nquarter-car presets (vehicle.model = \"quarter-car\"):\n");
     for name in QUARTER_CAR_PRESETS {
-        let p = match name {
-            "hmmwv-modified-rear" => QuarterCarParams::hmmwv_modified_rear(),
-            "astr-rig" => QuarterCarParams::astr_rig(),
-            "mathworks" => QuarterCarParams::mathworks(),
-            _ => QuarterCarParams::hmmwv_modified_front(),
+        let Some(p) = QuarterCarParams::preset(name) else {
+            continue;
         };
         let _ = writeln!(
             s,

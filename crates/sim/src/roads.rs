@@ -24,70 +24,42 @@ pub enum Road {
     Spliced(Arc<(Road, Road)>, f64),
 }
 
+/// Evaluates `$call` on the profile that covers `$x` (statically dispatched: this is the
+/// innermost loop of every run), `$r` bound to it.
+macro_rules! on_profile {
+    ($road:expr, $x:expr, |$r:ident| $call:expr) => {
+        match $road {
+            Road::Sine($r) => $call,
+            Road::Curb($r) => $call,
+            Road::Flat => {
+                let $r = &FlatRoad;
+                $call
+            }
+            Road::Table($r) => $call,
+            Road::Spliced(pair, at) => {
+                let $r: &Road = if $x < *at { &pair.0 } else { &pair.1 };
+                $call
+            }
+        }
+    };
+}
+
 impl RoadProfile for Road {
     #[inline]
     fn height_m(&self, track: Track, x_m: f64) -> f64 {
-        match self {
-            Road::Sine(r) => r.height_m(track, x_m),
-            Road::Curb(r) => r.height_m(track, x_m),
-            Road::Flat => 0.0,
-            Road::Table(r) => r.height_m(track, x_m),
-            Road::Spliced(r, at) => {
-                if x_m < *at {
-                    r.0.height_m(track, x_m)
-                } else {
-                    r.1.height_m(track, x_m)
-                }
-            }
-        }
+        on_profile!(self, x_m, |r| r.height_m(track, x_m))
     }
     #[inline]
     fn slope(&self, track: Track, x_m: f64) -> f64 {
-        match self {
-            Road::Sine(r) => r.slope(track, x_m),
-            Road::Curb(r) => r.slope(track, x_m),
-            Road::Flat => FlatRoad.slope(track, x_m),
-            Road::Table(r) => r.slope(track, x_m),
-            Road::Spliced(r, at) => {
-                if x_m < *at {
-                    r.0.slope(track, x_m)
-                } else {
-                    r.1.slope(track, x_m)
-                }
-            }
-        }
+        on_profile!(self, x_m, |r| r.slope(track, x_m))
     }
     #[inline]
     fn height_and_slope(&self, track: Track, x_m: f64) -> (f64, f64) {
-        match self {
-            Road::Sine(r) => r.height_and_slope(track, x_m),
-            Road::Curb(r) => r.height_and_slope(track, x_m),
-            Road::Flat => (0.0, 0.0),
-            Road::Table(r) => r.height_and_slope(track, x_m),
-            Road::Spliced(r, at) => {
-                if x_m < *at {
-                    r.0.height_and_slope(track, x_m)
-                } else {
-                    r.1.height_and_slope(track, x_m)
-                }
-            }
-        }
+        on_profile!(self, x_m, |r| r.height_and_slope(track, x_m))
     }
     #[inline]
     fn both_tracks(&self, x_m: f64) -> ([f64; 2], [f64; 2]) {
-        match self {
-            Road::Sine(r) => r.both_tracks(x_m),
-            Road::Curb(r) => r.both_tracks(x_m),
-            Road::Flat => ([0.0; 2], [0.0; 2]),
-            Road::Table(r) => r.both_tracks(x_m),
-            Road::Spliced(r, at) => {
-                if x_m < *at {
-                    r.0.both_tracks(x_m)
-                } else {
-                    r.1.both_tracks(x_m)
-                }
-            }
-        }
+        on_profile!(self, x_m, |r| r.both_tracks(x_m))
     }
 }
 

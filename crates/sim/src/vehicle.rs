@@ -104,19 +104,18 @@ impl Vehicle {
             (PlantKind::QuarterCar, Some(f)) => VehicleParams::Quarter(
                 QuarterCarParams::from_toml_file(&e.resolve(f)).map_err(verr)?,
             ),
-            (PlantKind::FullCar, None) => {
-                VehicleParams::Full(match v.preset.as_deref().unwrap_or("hmmwv-modified") {
-                    "hmmwv-basic" => FullCarParams::hmmwv_basic(),
-                    _ => FullCarParams::hmmwv_modified(),
-                })
-            }
+            // The preset name was validated with the experiment; the default is the first.
+            (PlantKind::FullCar, None) => VehicleParams::Full(
+                v.preset
+                    .as_deref()
+                    .and_then(FullCarParams::preset)
+                    .unwrap_or_else(FullCarParams::hmmwv_modified),
+            ),
             (PlantKind::QuarterCar, None) => VehicleParams::Quarter(
-                match v.preset.as_deref().unwrap_or("hmmwv-modified-front") {
-                    "hmmwv-modified-rear" => QuarterCarParams::hmmwv_modified_rear(),
-                    "astr-rig" => QuarterCarParams::astr_rig(),
-                    "mathworks" => QuarterCarParams::mathworks(),
-                    _ => QuarterCarParams::hmmwv_modified_front(),
-                },
+                v.preset
+                    .as_deref()
+                    .and_then(QuarterCarParams::preset)
+                    .unwrap_or_else(QuarterCarParams::hmmwv_modified_front),
             ),
         };
         let params = match v.sprung_mass_kg {

@@ -144,6 +144,30 @@ impl QuarterCarParams {
         self.suspension.validate()?;
         self.tire.validate()
     }
+    /// Names of the presets, the default first (the names experiment files use).
+    pub const PRESETS: [&'static str; 4] = [
+        "hmmwv-modified-front",
+        "hmmwv-modified-rear",
+        "astr-rig",
+        "mathworks",
+    ];
+
+    /// The preset called `name` (one of [`Self::PRESETS`]), or `None`.
+    ///
+    /// ```
+    /// use vehicle_dyn::QuarterCarParams;
+    /// assert_eq!(QuarterCarParams::preset("astr-rig"), Some(QuarterCarParams::astr_rig()));
+    /// assert_eq!(QuarterCarParams::preset("astr_rig"), None);
+    /// ```
+    pub fn preset(name: &str) -> Option<Self> {
+        Some(match name {
+            "hmmwv-modified-front" => Self::hmmwv_modified_front(),
+            "hmmwv-modified-rear" => Self::hmmwv_modified_rear(),
+            "astr-rig" => Self::astr_rig(),
+            "mathworks" => Self::mathworks(),
+            _ => return None,
+        })
+    }
     /// HMMWV modified, front corner (vehicle.md §2): 1250 / 100 kg, 60 kN/m, 3.6 kN·s/m at
     /// the wheel.
     pub fn hmmwv_modified_front() -> Self {
@@ -240,6 +264,23 @@ impl FullCarParams {
         positive("actuator_force_limit_n", self.actuator_force_limit_n)?;
         self.front.validate()?;
         self.rear.validate()
+    }
+    /// Names of the presets, the default first (the names experiment files use).
+    pub const PRESETS: [&'static str; 2] = ["hmmwv-modified", "hmmwv-basic"];
+
+    /// The preset called `name` (one of [`Self::PRESETS`]), or `None`.
+    ///
+    /// ```
+    /// use vehicle_dyn::FullCarParams;
+    /// assert_eq!(FullCarParams::preset("hmmwv-basic"), Some(FullCarParams::hmmwv_basic()));
+    /// assert_eq!(FullCarParams::preset("hmmwv"), None);
+    /// ```
+    pub fn preset(name: &str) -> Option<Self> {
+        Some(match name {
+            "hmmwv-modified" => Self::hmmwv_modified(),
+            "hmmwv-basic" => Self::hmmwv_basic(),
+            _ => return None,
+        })
     }
     /// HMMWV with the report's basic suspension (decision 9, seed Table 1).
     pub fn hmmwv_basic() -> Self {

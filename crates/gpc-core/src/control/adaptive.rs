@@ -16,6 +16,7 @@
 //! and redesign steps (one in `check_every`) build matrices for the prediction test and
 //! the design.
 
+use super::controller::check_signal;
 use super::{GpcController, GpcGains, GpcSettings};
 use crate::error::{ControlError, IdentificationError};
 use crate::ident::{ArxAccumulator, ArxSpec, Experiment};
@@ -245,29 +246,9 @@ impl AdaptiveGpc {
             self.spec.n_controls,
             self.spec.n_disturbances,
         );
-        let hd_rd = self.ctl.preview_len();
-        if d_preview.len() != hd_rd {
-            return Err(ControlError::DimensionMismatch {
-                signal: "d_preview",
-                expected: hd_rd,
-                found: d_preview.len(),
-            });
-        }
-        if y_prev.len() != m || d_prev.len() != rd {
-            return Err(ControlError::DimensionMismatch {
-                signal: if y_prev.len() != m {
-                    "y_prev"
-                } else {
-                    "d_prev"
-                },
-                expected: if y_prev.len() != m { m } else { rd },
-                found: if y_prev.len() != m {
-                    y_prev.len()
-                } else {
-                    d_prev.len()
-                },
-            });
-        }
+        check_signal("y_prev", y_prev, m)?;
+        check_signal("d_prev", d_prev, rd)?;
+        check_signal("d_preview", d_preview, self.ctl.preview_len())?;
         // The sample (u(t−1), d(t−1) → y(t−1)) joins the identification.
         for j in 0..rc {
             self.u_row[(0, j)] = self.u_applied[j];

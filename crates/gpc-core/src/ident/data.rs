@@ -199,13 +199,26 @@ pub(crate) fn fill_slot(layout: &Layout, exp: &Experiment<'_>, k: usize, slot: &
     for a in 0..m {
         slot[rc + rd + a] = exp.y[(k, a)];
     }
-    let mc = layout.coupling.len();
-    let w0 = rc + rd + m;
-    for j in 0..rc {
-        for (q, &o) in layout.coupling.iter().enumerate() {
-            slot[w0 + j * mc + q] = exp.u[(k, j)] * exp.y[(k, o)];
-        }
+    for (c, w) in couplings(layout, exp, k) {
+        slot[c] = w;
     }
+}
+
+/// The bilinear products `w = u ⊗ y_c` of sample `k` as (channel in the slot, value).
+fn couplings<'a>(
+    layout: &'a Layout,
+    exp: &'a Experiment<'_>,
+    k: usize,
+) -> impl Iterator<Item = (usize, f64)> + 'a {
+    let (mc, w0) = (layout.coupling.len(), layout.rc + layout.rd + layout.m);
+    let (u, y) = (exp.u, exp.y);
+    (0..layout.rc).flat_map(move |j| {
+        layout
+            .coupling
+            .iter()
+            .enumerate()
+            .map(move |(q, &o)| (w0 + j * mc + q, u[(k, j)] * y[(k, o)]))
+    })
 }
 
 /// The divisor of a channel whose RMS is `rms`: the power of two nearest to it, so that the
@@ -263,9 +276,7 @@ pub(crate) fn prepare(
         });
     }
     let nc = layout.nc;
-    let (rc, rd, m) = (layout.rc, layout.rd, layout.m);
     let mc = layout.coupling.len();
-    let w0 = rc + rd + m;
     // Per-channel statistics first, from the source columns (contiguous reads), so that the
     // interleaved buffer is written once, already centred and scaled: at L = 1e5 the buffer
     // is ~9 MB and every extra pass over it costs more than the arithmetic.
@@ -310,12 +321,11 @@ pub(crate) fn prepare(
         if !finite {
             check_finite(i, exp)?;
         }
-        for k in 0..if mc > 0 { exp.len() } else { 0 } {
-            for j in 0..rc {
-                for (q, &o) in layout.coupling.iter().enumerate() {
-                    let v = exp.u[(k, j)] * exp.y[(k, o)];
-                    sum[w0 + j * mc + q] += v;
-                    sum_sq[w0 + j * mc + q] += v * v;
+        if mc > 0 {
+            for k in 0..exp.len() {
+                for (c, v) in couplings(layout, exp, k) {
+                    sum[c] += v;
+                    sum_sq[c] += v * v;
                 }
             }
         }
@@ -335,12 +345,8 @@ pub(crate) fn prepare(
                 scale[c] += col.iter().map(|v| (v - mu) * (v - mu)).sum::<f64>();
             }
             for k in 0..exp.len() {
-                for j in 0..rc {
-                    for (q, &o) in layout.coupling.iter().enumerate() {
-                        let c = w0 + j * mc + q;
-                        let v = exp.u[(k, j)] * exp.y[(k, o)] - mean[c];
-                        scale[c] += v * v;
-                    }
+                for (c, v) in couplings(layout, exp, k) {
+                    scale[c] += (v - mean[c]) * (v - mean[c]);
                 }
             }
         }
@@ -374,12 +380,8 @@ pub(crate) fn prepare(
             }
             if mc > 0 {
                 for (i, slot) in chunk.chunks_exact_mut(nc).enumerate() {
-                    let k = k0 + i;
-                    for j in 0..rc {
-                        for (q, &o) in layout.coupling.iter().enumerate() {
-                            let c = w0 + j * mc + q;
-                            slot[c] = (exp.u[(k, j)] * exp.y[(k, o)] - mean[c]) / scale[c];
-                        }
+                    for (c, v) in couplings(layout, exp, k0 + i) {
+                        slot[c] = (v - mean[c]) / scale[c];
                     }
                 }
             }
