@@ -11,7 +11,9 @@ use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyComplex, PyDict, PyList, PyTuple};
+use sim::roads::Road;
 use std::path::PathBuf;
+use std::sync::Arc;
 use vehicle_dyn::road::{
     CurbRoad, FlatRoad, Iso8608Params, RoadClass, RoadProfile, SineRoad, TabulatedRoad, Track,
     WheelInputs, WheelRoad, perryman3_surrogate,
@@ -67,49 +69,6 @@ fn presets<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
 // Roads
 // ---------------------------------------------------------------------------------------
 
-#[derive(Debug, Clone)]
-enum Profile {
-    Flat,
-    Sine(SineRoad),
-    Curb(CurbRoad),
-    Table(TabulatedRoad),
-}
-
-impl RoadProfile for Profile {
-    fn height_m(&self, track: Track, x_m: f64) -> f64 {
-        match self {
-            Profile::Flat => 0.0,
-            Profile::Sine(r) => r.height_m(track, x_m),
-            Profile::Curb(r) => r.height_m(track, x_m),
-            Profile::Table(r) => r.height_m(track, x_m),
-        }
-    }
-    fn slope(&self, track: Track, x_m: f64) -> f64 {
-        match self {
-            Profile::Flat => 0.0,
-            Profile::Sine(r) => r.slope(track, x_m),
-            Profile::Curb(r) => r.slope(track, x_m),
-            Profile::Table(r) => r.slope(track, x_m),
-        }
-    }
-    fn height_and_slope(&self, track: Track, x_m: f64) -> (f64, f64) {
-        match self {
-            Profile::Flat => (0.0, 0.0),
-            Profile::Sine(r) => r.height_and_slope(track, x_m),
-            Profile::Curb(r) => r.height_and_slope(track, x_m),
-            Profile::Table(r) => r.height_and_slope(track, x_m),
-        }
-    }
-    fn both_tracks(&self, x_m: f64) -> ([f64; 2], [f64; 2]) {
-        match self {
-            Profile::Flat => ([0.0; 2], [0.0; 2]),
-            Profile::Sine(r) => r.both_tracks(x_m),
-            Profile::Curb(r) => r.both_tracks(x_m),
-            Profile::Table(r) => r.both_tracks(x_m),
-        }
-    }
-}
-
 fn finite_road(name: &str, v: f64) -> PyResult<f64> {
     if v.is_finite() {
         Ok(v)
@@ -135,7 +94,7 @@ fn track_of(s: &str) -> PyResult<Track> {
 /// ``Road.from_arrays()`` or ``Road.flat()``.
 #[pyclass(module = "ridectl._ridectl", name = "Road", frozen)]
 pub(crate) struct PyRoad {
-    profile: Profile,
+    profile: Road,
     description: String,
 }
 
@@ -145,7 +104,7 @@ impl PyRoad {
     #[staticmethod]
     fn flat() -> Self {
         Self {
-            profile: Profile::Flat,
+            profile: Road::Flat,
             description: "flat".into(),
         }
     }
@@ -163,7 +122,7 @@ impl PyRoad {
             )));
         }
         Ok(Self {
-            profile: Profile::Sine(SineRoad {
+            profile: Road::Sine(SineRoad {
                 amplitude_m,
                 wavelength_m,
                 lead_in_m,
@@ -200,7 +159,7 @@ impl PyRoad {
             )));
         }
         Ok(Self {
-            profile: Profile::Curb(CurbRoad {
+            profile: Road::Curb(CurbRoad {
                 height_m,
                 start_m,
                 end_m,
@@ -246,7 +205,7 @@ impl PyRoad {
         p.waviness = waviness.unwrap_or(p.waviness);
         let road = py.detach(|| p.generate()).map_err(road_err)?;
         Ok(Self {
-            profile: Profile::Table(road),
+            profile: Road::Table(Arc::new(road)),
             description: format!(
                 "iso8608(cls={:?}, length_m={length_m}, seed={seed})",
                 cls.trim().to_uppercase()
@@ -262,7 +221,7 @@ impl PyRoad {
     fn perryman3_surrogate(py: Python<'_>, seed: u64) -> Self {
         let road = py.detach(|| perryman3_surrogate(seed));
         Self {
-            profile: Profile::Table(road),
+            profile: Road::Table(Arc::new(road)),
             description: format!("perryman3_surrogate(seed={seed})"),
         }
     }
@@ -273,7 +232,7 @@ impl PyRoad {
     fn load(path: PathBuf) -> PyResult<Self> {
         let road = TabulatedRoad::from_csv_path(&path).map_err(road_err)?;
         Ok(Self {
-            profile: Profile::Table(road),
+            profile: Road::Table(Arc::new(road)),
             description: format!("load({:?})", path.display().to_string()),
         })
     }
@@ -295,7 +254,7 @@ impl PyRoad {
         };
         let road = TabulatedRoad::new(x, l, r).map_err(road_err)?;
         Ok(Self {
-            profile: Profile::Table(road),
+            profile: Road::Table(Arc::new(road)),
             description: "from_arrays(...)".into(),
         })
     }
@@ -331,12 +290,12 @@ impl PyRoad {
     /// Whether the road is tabulated (loaded, generated or from arrays).
     #[getter]
     fn tabulated(&self) -> bool {
-        matches!(self.profile, Profile::Table(_))
+        matches!(self.profile, Road::Table(_))
     }
 
     /// The table of a tabulated road: (distance_m, left_m, right_m) arrays, else None.
     fn table<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyTuple>> {
-        let Profile::Table(r) = &self.profile else {
+        let Road::Table(r) = &self.profile else {
             return None;
         };
         PyTuple::new(
@@ -356,7 +315,7 @@ impl PyRoad {
     #[pyo3(signature = (path, *, length_m=None, dx_m=0.05))]
     fn to_csv(&self, path: PathBuf, length_m: Option<f64>, dx_m: f64) -> PyResult<()> {
         let text = match &self.profile {
-            Profile::Table(r) => r.to_csv_string(),
+            Road::Table(r) => r.to_csv_string(),
             other => {
                 let Some(length) = length_m else {
                     return Err(rerr(
@@ -523,7 +482,7 @@ pub(crate) struct Core {
 
 enum RoadRef<'a> {
     Flat(FlatRoad),
-    Drive(WheelInputs<&'a Profile>),
+    Drive(WheelInputs<&'a Road>),
 }
 
 impl WheelRoad for RoadRef<'_> {

@@ -61,6 +61,17 @@ impl RoadProfile for Road {
     fn both_tracks(&self, x_m: f64) -> ([f64; 2], [f64; 2]) {
         on_profile!(self, x_m, |r| r.both_tracks(x_m))
     }
+    #[inline]
+    fn both_tracks_at(&self, x_m: &[f64], height_m: &mut [[f64; 2]], slope: &mut [[f64; 2]]) {
+        match self {
+            Road::Table(r) => r.both_tracks_at(x_m, height_m, slope),
+            _ => {
+                for ((&x, h), s) in x_m.iter().zip(height_m).zip(slope) {
+                    (*h, *s) = self.both_tracks(x);
+                }
+            }
+        }
+    }
 }
 
 impl Road {

@@ -134,6 +134,22 @@ fn both_tracks_is_two_single_track_lookups_bit_for_bit() {
             .collect();
         xs.extend(road.distances_m().iter().copied());
         xs.extend([f64::NAN, 0.05, 0.1, 0.15000000000000002, end]);
+        // In one batch (the segment kept from one distance to the next): the same bits.
+        let (mut hb, mut sb) = (vec![[0.0; 2]; xs.len()], vec![[0.0; 2]; xs.len()]);
+        road.both_tracks_at(&xs, &mut hb, &mut sb);
+        for (k, &x) in xs.iter().enumerate() {
+            let (h, s) = road.both_tracks(x);
+            assert_eq!(
+                hb[k].map(f64::to_bits),
+                h.map(f64::to_bits),
+                "batch height at {x}"
+            );
+            assert_eq!(
+                sb[k].map(f64::to_bits),
+                s.map(f64::to_bits),
+                "batch slope at {x}"
+            );
+        }
         for x in xs {
             let (h, s) = road.both_tracks(x);
             for (k, track) in [Track::Left, Track::Right].into_iter().enumerate() {
@@ -155,18 +171,23 @@ fn sample_times_is_sample_at_each_time() {
         3.3,
     )
     .starting_at(3.3);
-    let times = [0.0, 0.0005, 0.001, 7.25, 1e3];
+    // Stage times within and across segments and batches of the full-car path (more than
+    // its 32 per call), backwards, off both ends of the table and NaN.
+    let mut times = vec![0.0, 0.0005, 0.001, 7.25, 1e3, f64::NAN, -1.0, 7.0, 6.9];
+    times.extend((0..80).map(|k| 2.0 + 0.0005 * k as f64));
+    let rows = times.len();
     for n in [1, 4] {
-        let (mut z, mut v) = (vec![9.0; 5 * n + 1], vec![9.0; 5 * n + 1]);
+        let (mut z, mut v) = (vec![9.0; rows * n + 1], vec![9.0; rows * n + 1]);
         w.sample_times(&times, n, &mut z, &mut v);
         for (k, &t) in times.iter().enumerate() {
             let (mut zk, mut vk) = (vec![0.0; n], vec![0.0; n]);
             w.sample(t, &mut zk, &mut vk);
-            assert_eq!(&z[k * n..(k + 1) * n], &zk[..], "n {n}, t {t}");
-            assert_eq!(&v[k * n..(k + 1) * n], &vk[..], "n {n}, t {t}");
+            let bits = |a: &[f64]| a.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&z[k * n..(k + 1) * n]), bits(&zk), "n {n}, t {t}");
+            assert_eq!(bits(&v[k * n..(k + 1) * n]), bits(&vk), "n {n}, t {t}");
         }
         // The incomplete last row is left alone.
-        assert_eq!((z[5 * n], v[5 * n]), (9.0, 9.0));
+        assert_eq!((z[rows * n], v[rows * n]), (9.0, 9.0));
     }
     w.sample_times(&times, 0, &mut [], &mut []);
 }

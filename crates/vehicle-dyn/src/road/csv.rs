@@ -22,9 +22,9 @@ pub struct TabulatedRoad {
     uniform: Option<(f64, f64)>,
 }
 
-/// Segment i of a [`TabulatedRoad`], x[i] … x[i+1], tracks `[left, right]`. The differences
-/// and slopes are computed at load with the expressions a lookup from the columns would
-/// use, so lookups through the table give the same bits.
+/// Segment i of a [`TabulatedRoad`], x[i] … x[i+1], tracks `[left, right]`. The slopes are
+/// computed once at load and every lookup interpolates through a segment, so single-track,
+/// two-track and batched lookups give the same bits.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[repr(align(64))]
 struct Segment {
@@ -32,17 +32,18 @@ struct Segment {
     x: [f64; 2],
     /// Heights at x[i], m.
     z: [f64; 2],
-    /// Height differences z[i+1] − z[i], m.
-    dz: [f64; 2],
     /// Slopes dz / (x[i+1] − x[i]).
     slope: [f64; 2],
 }
 
 impl Segment {
-    /// Interpolation weight of `x` (m) in the segment, 0 at x[i], 1 at x[i+1].
+    /// Height of track `k` at `x` (m) in the segment, m: z[i] + (x − x[i]) · slope. The
+    /// precomputed slope takes the division out of the lookup (its latency was the largest
+    /// single cost of a road lookup in the passive full-car step); the result differs from
+    /// z[i] + (x − x[i]) / dx · dz by rounding only.
     #[inline]
-    fn weight(&self, x: f64) -> f64 {
-        (x - self.x[0]) / (self.x[1] - self.x[0])
+    fn height(&self, k: usize, x: f64) -> f64 {
+        self.z[k] + (x - self.x[0]) * self.slope[k]
     }
 }
 
@@ -111,7 +112,6 @@ impl TabulatedRoad {
                 Segment {
                     x: [x[i], x[i + 1]],
                     z: [left[i], right[i]],
-                    dz,
                     slope: [dz[0] / dx, dz[1] / dx],
                 }
             })
@@ -312,7 +312,7 @@ impl RoadProfile for TabulatedRoad {
     fn height_m(&self, track: Track, x_m: f64) -> f64 {
         let k = track_index(track);
         match self.segment(x_m) {
-            Some(g) => g.z[k] + g.weight(x_m) * g.dz[k],
+            Some(g) => g.height(k, x_m),
             None => self.held_height_m(track, x_m),
         }
     }
@@ -325,7 +325,7 @@ impl RoadProfile for TabulatedRoad {
     fn height_and_slope(&self, track: Track, x_m: f64) -> (f64, f64) {
         let k = track_index(track);
         match self.segment(x_m) {
-            Some(g) => (g.z[k] + g.weight(x_m) * g.dz[k], g.slope[k]),
+            Some(g) => (g.height(k, x_m), g.slope[k]),
             None => (self.held_height_m(track, x_m), 0.0),
         }
     }
@@ -334,10 +334,7 @@ impl RoadProfile for TabulatedRoad {
     #[inline]
     fn both_tracks(&self, x_m: f64) -> ([f64; 2], [f64; 2]) {
         match self.segment(x_m) {
-            Some(g) => {
-                let w = g.weight(x_m);
-                ([g.z[0] + w * g.dz[0], g.z[1] + w * g.dz[1]], g.slope)
-            }
+            Some(g) => ([g.height(0, x_m), g.height(1, x_m)], g.slope),
             None => (
                 [
                     self.held_height_m(Track::Left, x_m),
@@ -345,6 +342,30 @@ impl RoadProfile for TabulatedRoad {
                 ],
                 [0.0; 2],
             ),
+        }
+    }
+    /// Keeps the last segment and searches again only when a distance leaves it: at
+    /// vehicle speeds the stage distances of a control step fall in one or two segments.
+    /// The same bits as [`Self::both_tracks`] at each distance.
+    #[inline]
+    fn both_tracks_at(&self, x_m: &[f64], height_m: &mut [[f64; 2]], slope: &mut [[f64; 2]]) {
+        let mut last: Option<&Segment> = None;
+        for ((&x, h), s) in x_m.iter().zip(height_m).zip(slope) {
+            let g = match last {
+                Some(g) if x >= g.x[0] && x < g.x[1] => g,
+                _ => match self.segment(x) {
+                    Some(g) => {
+                        last = Some(g);
+                        g
+                    }
+                    None => {
+                        (*h, *s) = self.both_tracks(x);
+                        continue;
+                    }
+                },
+            };
+            *h = [g.height(0, x), g.height(1, x)];
+            *s = g.slope;
         }
     }
 }

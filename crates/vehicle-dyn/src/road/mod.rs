@@ -47,6 +47,16 @@ pub trait RoadProfile {
         let (hr, sr) = self.height_and_slope(Track::Right, x_m);
         ([hl, hr], [sl, sr])
     }
+    /// [`Self::both_tracks`] at each distance of `x_m` (m): `height_m[k]`, `slope[k]` for
+    /// `x_m[k]`, over the shortest of the three slices. Override when consecutive lookups
+    /// can share work (a vehicle's stage distances are close together and increasing, so a
+    /// table lookup can start from the previous segment). Must not allocate.
+    #[inline]
+    fn both_tracks_at(&self, x_m: &[f64], height_m: &mut [[f64; 2]], slope: &mut [[f64; 2]]) {
+        for ((&x, h), s) in x_m.iter().zip(height_m).zip(slope) {
+            (*h, *s) = self.both_tracks(x);
+        }
+    }
 }
 
 impl<R: RoadProfile + ?Sized> RoadProfile for &R {
@@ -62,6 +72,10 @@ impl<R: RoadProfile + ?Sized> RoadProfile for &R {
     #[inline]
     fn both_tracks(&self, x_m: f64) -> ([f64; 2], [f64; 2]) {
         (**self).both_tracks(x_m)
+    }
+    #[inline]
+    fn both_tracks_at(&self, x_m: &[f64], height_m: &mut [[f64; 2]], slope: &mut [[f64; 2]]) {
+        (**self).both_tracks_at(x_m, height_m, slope)
     }
 }
 
@@ -84,15 +98,28 @@ pub trait WheelRoad {
         height_m: &mut [f64],
         velocity_mps: &mut [f64],
     ) {
-        if n_tires == 0 {
-            return;
-        }
-        let rows = height_m
-            .chunks_exact_mut(n_tires)
-            .zip(velocity_mps.chunks_exact_mut(n_tires));
-        for (&t, (h, v)) in t_s.iter().zip(rows) {
-            self.sample(t, h, v);
-        }
+        sample_each(self, t_s, n_tires, height_m, velocity_mps);
+    }
+}
+
+/// The default body of [`WheelRoad::sample_times`]: [`WheelRoad::sample`] row by row (for
+/// an override to fall back on).
+#[inline]
+pub(crate) fn sample_each<W: WheelRoad + ?Sized>(
+    road: &W,
+    t_s: &[f64],
+    n_tires: usize,
+    height_m: &mut [f64],
+    velocity_mps: &mut [f64],
+) {
+    if n_tires == 0 {
+        return;
+    }
+    let rows = height_m
+        .chunks_exact_mut(n_tires)
+        .zip(velocity_mps.chunks_exact_mut(n_tires));
+    for (&t, (h, v)) in t_s.iter().zip(rows) {
+        road.sample(t, h, v);
     }
 }
 

@@ -1,7 +1,7 @@
 //! Wheel inputs at constant speed: the road under each tire, with the rear axle delayed by
 //! wheelbase / V, and the road preview.
 
-use super::{RoadProfile, Track, WheelRoad};
+use super::{RoadProfile, Track, WheelRoad, sample_each};
 
 const TRACKS: [Track; 4] = [Track::Left, Track::Right, Track::Left, Track::Right];
 
@@ -113,6 +113,47 @@ impl<R: RoadProfile> WheelRoad for WheelInputs<R> {
             let (h, s) = self.profile.height_and_slope(TRACKS[i], x);
             *z = h;
             *v = self.speed_mps * s;
+        }
+    }
+
+    /// A full car's batch goes to the profile one axle at a time
+    /// ([`RoadProfile::both_tracks_at`]), so a table lookup starts from the previous
+    /// stage's segment; the same bits as [`Self::sample`] at each time.
+    fn sample_times(
+        &self,
+        t_s: &[f64],
+        n_tires: usize,
+        height_m: &mut [f64],
+        velocity_mps: &mut [f64],
+    ) {
+        if n_tires != 4 {
+            return sample_each(self, t_s, n_tires, height_m, velocity_mps);
+        }
+        const CHUNK: usize = 32;
+        let rows = t_s
+            .len()
+            .min(height_m.len() / 4)
+            .min(velocity_mps.len() / 4);
+        let mut start = 0;
+        while start < rows {
+            let m = (rows - start).min(CHUNK);
+            for axle in 0..2 {
+                let mut x = [0.0; CHUNK];
+                for (xj, &t) in x.iter_mut().zip(&t_s[start..start + m]) {
+                    *xj = self.tire_position_m(2 * axle, t);
+                }
+                let mut h = [[0.0; 2]; CHUNK];
+                let mut s = [[0.0; 2]; CHUNK];
+                self.profile
+                    .both_tracks_at(&x[..m], &mut h[..m], &mut s[..m]);
+                for j in 0..m {
+                    let o = 4 * (start + j) + 2 * axle;
+                    height_m[o..o + 2].copy_from_slice(&h[j]);
+                    velocity_mps[o] = self.speed_mps * s[j][0];
+                    velocity_mps[o + 1] = self.speed_mps * s[j][1];
+                }
+            }
+            start += m;
         }
     }
 }
