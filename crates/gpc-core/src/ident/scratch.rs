@@ -20,7 +20,10 @@ thread_local! {
     static FREE: RefCell<Vec<Vec<f64>>> = const { RefCell::new(Vec::new()) };
 }
 
-/// A zeroed buffer of `len` entries, reusing a kept one when there is one.
+/// A buffer of `len` entries for the caller to overwrite entirely, reusing a kept one when
+/// there is one. Its contents are unspecified: zeroing the three buffers (about 200 kB)
+/// was a twentieth of a report-size identification, and every caller writes each entry.
+/// Debug builds fill it with NaN, so a missed entry shows in every test's result.
 pub(crate) fn take(len: usize) -> Vec<f64> {
     let kept = FREE.with(|free| {
         let mut free = free.borrow_mut();
@@ -32,8 +35,11 @@ pub(crate) fn take(len: usize) -> Vec<f64> {
         best.map(|i| free.swap_remove(i))
     });
     let mut v = kept.unwrap_or_default();
-    v.clear();
-    v.resize(len, 0.0);
+    v.truncate(len);
+    if cfg!(debug_assertions) {
+        v.fill(f64::NAN);
+    }
+    v.resize(len, f64::NAN);
     v
 }
 
@@ -55,7 +61,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn buffers_come_back_zeroed_and_reused() {
+    fn buffers_are_reused() {
         let mut a = take(1000);
         a.iter_mut().for_each(|v| *v = 7.0);
         let ptr = a.as_ptr();
@@ -63,7 +69,9 @@ mod tests {
         let b = take(500);
         assert_eq!(b.as_ptr(), ptr, "the kept buffer is reused");
         assert_eq!(b.len(), 500);
-        assert!(b.iter().all(|&v| v == 0.0));
+        if cfg!(debug_assertions) {
+            assert!(b.iter().all(|v| v.is_nan()), "stale entries are marked");
+        }
         give(b);
         // Too large to keep: dropped.
         give(vec![0.0; KEEP_MAX + 1]);

@@ -57,7 +57,7 @@ pub(crate) fn solve(
 /// Centred Gram data shared by the batch and streaming solvers.
 pub(crate) struct NormalEquations {
     /// `n_V × n_V` regressor Gram (centred if mean removal), without ridge, column-major in
-    /// a buffer from [`scratch::take`].
+    /// a buffer from [`scratch::take`] (every entry written).
     pub a: Vec<f64>,
     /// `n_V × m` regressor–target cross products.
     pub b: Mat<f64>,
