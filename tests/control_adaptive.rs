@@ -1,6 +1,7 @@
 //! Adaptive GPC (issue 9): recovery of the prediction error after a sprung-mass step on
-//! the linear quarter car, no redesign from data that are not persistently exciting, and a
-//! bumpless switch of gains.
+//! the linear quarter car, no redesign from data that are not persistently exciting, a
+//! seeded identification that starts from the offline data, the closed-loop stability
+//! test on candidates, and a bumpless switch of gains.
 
 use faer::Mat;
 use gpc_core::control::{
@@ -46,8 +47,8 @@ impl Road {
     }
 }
 
-/// Offline identification on the light car with random actuator forces.
-fn initial_model() -> gpc_core::ArxModel {
+/// Offline identification data on the light car with random actuator forces: (u, y, d).
+fn identification_data() -> (Mat<f64>, Mat<f64>, Mat<f64>) {
     let plant = car(250.0);
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     let mut road = Road {
@@ -59,6 +60,12 @@ fn initial_model() -> gpc_core::ArxModel {
     let u = Mat::from_fn(l, 1, |_, _| n.sample(&mut rng));
     let d = Mat::from_fn(l, 1, |_, _| road.next());
     let y = plant.simulate(&u, &d);
+    (u, y, d)
+}
+
+/// The model identified offline on [`identification_data`].
+fn initial_model() -> gpc_core::ArxModel {
+    let (u, y, d) = identification_data();
     identify(
         &spec(),
         &[Experiment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref())],
@@ -200,4 +207,73 @@ fn switching_gains_is_bumpless() {
     let ub = b.step(&y, &d, &[]).unwrap()[0];
     // The switched controller commands exactly what the new law asks on the same past.
     assert_eq!(us, ub);
+}
+
+#[test]
+fn seeded_identification_starts_from_the_offline_data() {
+    let (u, y, d) = identification_data();
+    let data = Experiment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref());
+    let s = AdaptiveSettings {
+        gpc: settings(),
+        redesign_every: 25,
+        ..AdaptiveSettings::default()
+    };
+    let initial = initial_model();
+    let mut ctl = AdaptiveGpc::new(initial.clone(), spec(), s).unwrap();
+    ctl.seed(&data).unwrap();
+    // At rest, the closed-loop samples carry no information: unseeded, every estimate
+    // fails (see above); seeded, the estimate is the offline one and it is switched to.
+    for _ in 0..300 {
+        ctl.step(&[0.0, 0.0], &[0.0], &[]).unwrap();
+        ctl.set_applied(&[0.0]).unwrap();
+        assert!(!matches!(
+            ctl.last_event(),
+            AdaptiveEvent::KeptEstimateFailed(_)
+        ));
+    }
+    assert!(ctl.redesigns() > 0);
+    let (b0, b0_offline) = (ctl.model().beta(0)[(0, 0)], initial.beta(0)[(0, 0)]);
+    assert!(
+        (b0 - b0_offline).abs() < 1e-6 * b0_offline.abs(),
+        "β0 {b0} vs offline {b0_offline}"
+    );
+    // Data of other channels are refused.
+    let bad = Mat::<f64>::zeros(50, 2);
+    assert!(
+        ctl.seed(&Experiment::new(bad.as_ref(), y.as_ref()))
+            .is_err()
+    );
+}
+
+#[test]
+fn candidates_unstable_on_their_own_model_are_rejected() {
+    let (u, y, d) = identification_data();
+    for (radius, expect_redesign) in [(1e-6, false), (f64::INFINITY, true)] {
+        let s = AdaptiveSettings {
+            gpc: settings(),
+            redesign_every: 25,
+            validation_samples: 0,
+            max_closed_loop_radius: radius,
+            ..AdaptiveSettings::default()
+        };
+        let mut ctl = AdaptiveGpc::new(initial_model(), spec(), s).unwrap();
+        let mut unstable = 0;
+        // Replay the (exciting) identification data as if measured in closed loop.
+        for k in 0..u.nrows() {
+            ctl.step(&[y[(k, 0)], y[(k, 1)]], &[d[(k, 0)]], &[])
+                .unwrap();
+            ctl.set_applied(&[u[(k, 0)]]).unwrap();
+            if let AdaptiveEvent::KeptUnstable { radius: r } = ctl.last_event() {
+                assert!(*r >= 1e-6);
+                unstable += 1;
+            }
+        }
+        if expect_redesign {
+            assert!(ctl.redesigns() > 0);
+            assert_eq!(unstable, 0);
+        } else {
+            assert_eq!(ctl.redesigns(), 0);
+            assert!(unstable > 0);
+        }
+    }
 }

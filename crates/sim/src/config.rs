@@ -223,6 +223,20 @@ pub struct AdaptiveSection {
     pub error_trigger: f64,
     /// Dither on each actuator, N (default 0: off).
     pub dither_n: f64,
+    /// Start the recursive identification from the identification experiment the initial
+    /// model was fitted to (default true), as RLS is started from a batch estimate; off,
+    /// the first redesigns are fitted to the first closed-loop samples alone (for the
+    /// report's 96 regressors, about one sample per coefficient).
+    pub seed_with_identification: bool,
+    /// Fresh samples a candidate model must predict better than the running one before
+    /// its gains are switched to (default 25 = 0.25 s; 0: switch at once).
+    pub validation_samples: usize,
+    /// The candidate's RMS error on the fresh samples times this must not exceed the
+    /// running model's (default 1.05).
+    pub validation_margin: f64,
+    /// Largest spectral radius of the candidate gains closed around the candidate model
+    /// (default 1: reject designs unstable on their own model; `inf`: no test).
+    pub max_closed_loop_radius: f64,
 }
 
 impl Default for AdaptiveSection {
@@ -235,6 +249,10 @@ impl Default for AdaptiveSection {
             window: 200,
             error_trigger: 2.0,
             dither_n: 0.0,
+            seed_with_identification: true,
+            validation_samples: 25,
+            validation_margin: 1.05,
+            max_closed_loop_radius: 1.0,
         }
     }
 }
@@ -748,11 +766,20 @@ impl Experiment {
         if !(a.forgetting > 0.0 && a.forgetting <= 1.0) {
             return Err(self.invalid("adaptive.forgetting", "must be in (0, 1]"));
         }
-        if a.redesign_every == 0 || a.check_every == 0 || a.window <= self.gpc.order + 1 {
+        if a.redesign_every == 0
+            || a.check_every == 0
+            || a.window <= self.gpc.order + 1 + a.validation_samples
+        {
             return Err(self.invalid(
                 "adaptive",
-                "redesign_every and check_every must be ≥ 1 and window > order + 1",
+                "redesign_every and check_every must be ≥ 1 and window > order + 1 + validation_samples",
             ));
+        }
+        if !(a.validation_margin.is_finite() && a.validation_margin >= 1.0) {
+            return Err(self.invalid("adaptive.validation_margin", "must be ≥ 1"));
+        }
+        if a.max_closed_loop_radius.is_nan() || a.max_closed_loop_radius <= 0.0 {
+            return Err(self.invalid("adaptive.max_closed_loop_radius", "must be > 0"));
         }
         if !(a.error_trigger.is_finite() && a.error_trigger > 1.0) {
             return Err(self.invalid("adaptive.error_trigger", "must be > 1"));

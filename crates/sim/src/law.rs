@@ -123,12 +123,23 @@ pub fn design(
         error_trigger: a.error_trigger,
         dither_std: a.dither_n,
         dither_seed: e.identification.seed,
+        validation_samples: a.validation_samples,
+        validation_margin: a.validation_margin,
+        max_closed_loop_radius: a.max_closed_loop_radius,
     };
-    let ctl =
-        AdaptiveGpc::new(model.clone(), spec, settings).map_err(|source| SimError::Control {
-            controller: c.name().to_owned(),
-            source,
-        })?;
+    let err = |source| SimError::Control {
+        controller: c.name().to_owned(),
+        source,
+    };
+    let mut ctl = AdaptiveGpc::new(model.clone(), spec, settings).map_err(err)?;
+    if a.seed_with_identification {
+        let data = &m.data;
+        let mut x = gpc_core::Experiment::new(data.u.as_ref(), data.y.as_ref());
+        if variant != Variant::Implicit {
+            x = x.with_disturbances(data.d.as_ref());
+        }
+        ctl.seed(&x).map_err(err)?;
+    }
     Ok(Design::Adaptive(Box::new(ctl)))
 }
 

@@ -6,15 +6,25 @@
 //! one-step prediction error over the last `window` samples is measured; a redesign is
 //! attempted when `redesign_every` samples have passed since the last one, or earlier when
 //! that error has grown beyond `error_trigger` times its level after the last redesign.
-//! A redesign is accepted only if the estimate succeeds (the accumulator refuses data that
-//! are not persistently exciting), the new model predicts the recent window at least as
-//! well as the running one, and the GPC design succeeds; otherwise the running gains stay
-//! and [`AdaptiveGpc::last_event`] says why. The switch is bumpless: the new controller
-//! keeps the measured history ([`GpcController::with_gains`]).
+//! A redesign produces a *candidate* only if the estimate succeeds (the accumulator refuses
+//! data that are not persistently exciting), the new model predicts the recent window at
+//! least as well as the running one, the GPC design succeeds and the candidate gains
+//! closed around the candidate model are stable. The candidate then runs in the shadow for
+//! `validation_samples` samples it was not fitted to and is switched to only if it
+//! predicts them better than the running model; otherwise the running gains stay and
+//! [`AdaptiveGpc::last_event`] says why. The switch is bumpless: the new controller keeps
+//! the measured history ([`GpcController::with_gains`]).
 //!
-//! Allocation: ordinary steps allocate nothing beyond the accumulator's update; the check
-//! and redesign steps (one in `check_every`) build matrices for the prediction test and
-//! the design.
+//! [`AdaptiveGpc::seed`] starts the recursive identification from the data the initial
+//! model was identified on, as recursive least squares is started from a batch estimate
+//! and its information matrix instead of an arbitrary start (Åström & Wittenmark 1995,
+//! *Adaptive Control*, 2nd ed., ch. 2, starting values of recursive least squares; Ljung &
+//! Söderström 1983, *Theory and Practice of Recursive Identification*). Without it the
+//! first redesigns are fitted to the first closed-loop samples alone: about one sample per
+//! coefficient for the report's 96 regressors.
+//!
+//! Allocation: ordinary steps allocate nothing beyond the accumulator's update; the check,
+//! validation and redesign steps build matrices for the prediction tests and the design.
 
 use super::controller::check_signal;
 use super::{GpcController, GpcGains, GpcSettings};
@@ -32,6 +42,8 @@ use rand_distr::{Distribution, StandardNormal};
 /// use gpc_core::control::AdaptiveSettings;
 /// let s = AdaptiveSettings::default();
 /// assert_eq!((s.redesign_every, s.check_every, s.window), (200, 25, 200));
+/// assert_eq!((s.validation_samples, s.validation_margin), (25, 1.05));
+/// assert_eq!(s.max_closed_loop_radius, 1.0);
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct AdaptiveSettings {
@@ -56,6 +68,23 @@ pub struct AdaptiveSettings {
     pub dither_std: f64,
     /// Seed of the dither.
     pub dither_seed: u64,
+    /// Fresh samples a candidate must predict before it is switched to (default 25 =
+    /// 0.25 s at 100 Hz, one check period; 0: switch at once). The accumulator has already
+    /// seen the recent window, so a candidate's error there is an in-sample error, biased
+    /// low; its one-step-ahead error on samples it was not fitted to is a hold-out test
+    /// (cross-validation; Ljung 1999, *System Identification*, 2nd ed., ch. 16). At aggressive
+    /// weights a model that only *fits* better can make a worse controller. The error on
+    /// these samples is also the level `error_trigger` is measured against.
+    pub validation_samples: usize,
+    /// The candidate is switched to only if its RMS error on the fresh samples times this
+    /// factor is at most the running model's (default 1.05: it must be about 5 % better,
+    /// so that ties decided by noise do not swap gains).
+    pub validation_margin: f64,
+    /// Largest spectral radius accepted for the loop of the candidate gains closed around
+    /// the candidate model, disturbances and preview taken as exogenous (default 1: a
+    /// design that is unstable on its own model is rejected, as in the stability checks of
+    /// supervised adaptive control; `f64::INFINITY` switches the test off).
+    pub max_closed_loop_radius: f64,
 }
 
 impl Default for AdaptiveSettings {
@@ -69,6 +98,9 @@ impl Default for AdaptiveSettings {
             error_trigger: 2.0,
             dither_std: 0.0,
             dither_seed: 0,
+            validation_samples: 25,
+            validation_margin: 1.05,
+            max_closed_loop_radius: 1.0,
         }
     }
 }
@@ -93,6 +125,31 @@ pub enum AdaptiveEvent {
     },
     /// The GPC design of the new model failed: previous gains kept.
     KeptDesignFailed(String),
+    /// The candidate gains closed around the candidate model are not stable enough:
+    /// previous gains kept.
+    KeptUnstable {
+        /// Spectral radius of that closed loop.
+        radius: f64,
+    },
+    /// A candidate was designed and is being validated on fresh samples.
+    Validating,
+    /// The candidate predicted the fresh samples no better than the running model (by the
+    /// margin): previous gains kept.
+    KeptFailedValidation {
+        /// RMS error of the running model on the fresh samples.
+        running: f64,
+        /// RMS error of the candidate on the fresh samples.
+        candidate: f64,
+    },
+}
+
+/// A designed candidate waiting for its validation.
+#[derive(Debug, Clone)]
+struct Candidate {
+    model: ArxModel,
+    gains: GpcGains,
+    /// Samples seen since it was estimated.
+    age: usize,
 }
 
 /// A GPC controller whose model is re-identified online and whose gains are redesigned.
@@ -117,6 +174,7 @@ pub struct AdaptiveGpc {
     baseline_rms: f64,
     last_rms: f64,
     redesigns: usize,
+    candidate: Option<Candidate>,
     event: AdaptiveEvent,
     rng: ChaCha8Rng,
     u_out: Vec<f64>,
@@ -140,8 +198,17 @@ impl AdaptiveGpc {
         if settings.check_every == 0 || settings.redesign_every == 0 {
             return Err(bad("check_every / redesign_every", "must be ≥ 1"));
         }
-        if settings.window <= spec.order + 1 {
-            return Err(bad("window", "must exceed the ARX order + 1"));
+        if settings.window <= spec.order + 1 + settings.validation_samples {
+            return Err(bad(
+                "window",
+                "must exceed the ARX order + 1 + validation_samples",
+            ));
+        }
+        if !(settings.validation_margin.is_finite() && settings.validation_margin >= 1.0) {
+            return Err(bad("validation_margin", "must be a finite number ≥ 1"));
+        }
+        if settings.max_closed_loop_radius.is_nan() || settings.max_closed_loop_radius <= 0.0 {
+            return Err(bad("max_closed_loop_radius", "must be > 0"));
         }
         if !(settings.error_trigger.is_finite() && settings.error_trigger > 1.0) {
             return Err(bad("error_trigger", "must be a finite number > 1"));
@@ -180,11 +247,32 @@ impl AdaptiveGpc {
             baseline_rms: f64::NAN,
             last_rms: f64::NAN,
             redesigns: 0,
+            candidate: None,
             event: AdaptiveEvent::None,
             rng: ChaCha8Rng::seed_from_u64(settings.dither_seed),
             u_out: vec![0.0; spec_rc],
             settings,
         })
+    }
+
+    /// Seeds the recursive identification with the data the initial model was identified
+    /// on (or any data of the same channels): the forgetting then moves the estimate from
+    /// there instead of from nothing, so the first online estimates are not fitted to a
+    /// few closed-loop samples. Call before the first step; the data form their own
+    /// experiment (no regression window straddles them and the closed-loop samples).
+    ///
+    /// # Errors
+    /// Data of other channels than the spec, or non-finite
+    /// ([`ControlError::InvalidSettings`]).
+    pub fn seed(&mut self, data: &Experiment<'_>) -> Result<(), ControlError> {
+        self.acc
+            .push(data)
+            .map_err(|e| ControlError::InvalidSettings {
+                field: "seed data",
+                reason: e.to_string(),
+            })?;
+        self.acc.end_experiment();
+        Ok(())
     }
 
     /// The model the running gains were designed from.
@@ -275,9 +363,21 @@ impl AdaptiveGpc {
         self.since_redesign += 1;
         self.since_check += 1;
         self.event = AdaptiveEvent::None;
+        // A pending candidate has not been fitted to the sample just pushed.
+        if let Some(c) = self.candidate.as_mut() {
+            c.age += 1;
+        }
         if self.since_check >= self.settings.check_every && self.filled == self.settings.window {
             self.since_check = 0;
             self.check();
+        }
+        // After the check, so that `last_event` reports the validation's outcome.
+        if self
+            .candidate
+            .as_ref()
+            .is_some_and(|c| c.age >= self.settings.validation_samples)
+        {
+            self.validate();
         }
         let u = self.ctl.step(y_prev, d_prev, d_preview)?;
         self.u_out.copy_from_slice(u);
@@ -329,6 +429,42 @@ impl AdaptiveGpc {
         Ok((s / n.max(1) as f64).sqrt())
     }
 
+    /// Switches to the candidate if it predicts the samples seen since its estimate better
+    /// than the running model (by the margin).
+    fn validate(&mut self) {
+        let Some(c) = self.candidate.take() else {
+            return;
+        };
+        let (u, y, d) = self.window();
+        let n = u.nrows();
+        let k = (c.age + self.spec.order).min(n);
+        let tail = |x: &Mat<f64>| x.as_ref().subrows(n - k, k).to_owned();
+        let (u, y, d) = (tail(&u), tail(&y), tail(&d));
+        let running = Self::rms_error(&self.model, &u, &y, &d).unwrap_or(f64::INFINITY);
+        let candidate = Self::rms_error(&c.model, &u, &y, &d).unwrap_or(f64::INFINITY);
+        // NaN counts as worse.
+        let better = candidate * self.settings.validation_margin <= running;
+        if !better {
+            self.event = AdaptiveEvent::KeptFailedValidation { running, candidate };
+            return;
+        }
+        self.switch_to(c.model, c.gains, candidate);
+    }
+
+    fn switch_to(&mut self, model: ArxModel, gains: GpcGains, rms: f64) {
+        match self.ctl.with_gains(gains) {
+            Ok(ctl) => {
+                self.ctl = ctl;
+                self.model = model;
+                self.baseline_rms = rms;
+                self.last_rms = rms;
+                self.redesigns += 1;
+                self.event = AdaptiveEvent::Redesigned;
+            }
+            Err(e) => self.event = AdaptiveEvent::KeptDesignFailed(e.to_string()),
+        }
+    }
+
     fn check(&mut self) {
         let (u, y, d) = self.window();
         let running = Self::rms_error(&self.model, &u, &y, &d).unwrap_or(f64::INFINITY);
@@ -338,7 +474,7 @@ impl AdaptiveGpc {
         }
         let due = self.since_redesign >= self.settings.redesign_every
             || running > self.settings.error_trigger * self.baseline_rms;
-        if !due {
+        if !due || self.candidate.is_some() {
             self.event = AdaptiveEvent::Checked;
             return;
         }
@@ -359,16 +495,107 @@ impl AdaptiveGpc {
             };
             return;
         }
-        match GpcGains::new(&candidate, &self.settings.gpc).and_then(|g| self.ctl.with_gains(g)) {
-            Ok(ctl) => {
-                self.ctl = ctl;
-                self.model = candidate;
-                self.baseline_rms = cand_rms;
-                self.last_rms = cand_rms;
-                self.redesigns += 1;
-                self.event = AdaptiveEvent::Redesigned;
+        let gains = match GpcGains::new(&candidate, &self.settings.gpc) {
+            Ok(g) => g,
+            Err(e) => {
+                self.event = AdaptiveEvent::KeptDesignFailed(e.to_string());
+                return;
             }
-            Err(e) => self.event = AdaptiveEvent::KeptDesignFailed(e.to_string()),
+        };
+        if self.settings.max_closed_loop_radius.is_finite() {
+            let radius = closed_loop_radius(&candidate, &gains);
+            // NaN counts as unstable.
+            let stable = radius < self.settings.max_closed_loop_radius;
+            if !stable {
+                self.event = AdaptiveEvent::KeptUnstable { radius };
+                return;
+            }
+        }
+        if self.settings.validation_samples == 0 {
+            self.switch_to(candidate, gains, cand_rms);
+            return;
+        }
+        self.candidate = Some(Candidate {
+            model: candidate,
+            gains,
+            age: 0,
+        });
+        self.event = AdaptiveEvent::Validating;
+    }
+}
+
+/// Spectral radius of the loop of `gains` closed around `model`, disturbances and preview
+/// taken as exogenous, from the companion form of the state
+/// `x(t) = [y(t−p); …; y(t−1); u(t−p); …; u(t−1)]`:
+/// `u(t) = α_c y_p + β_c u_p = F x(t)` and
+/// `y(t) = Σᵢ αᵢ y(t−i) + β₀ u(t) + Σᵢ βᵢ u(t−i) = (H + β₀F) x(t)`.
+/// Infinite when the eigenvalues cannot be computed.
+fn closed_loop_radius(model: &ArxModel, gains: &GpcGains) -> f64 {
+    let (p, m, rc) = (model.order(), model.n_outputs(), model.n_controls());
+    let (py, n) = (p * m, p * (m + rc));
+    let f = Mat::from_fn(rc, n, |i, j| {
+        if j < py {
+            gains.alpha_c[(i, j)]
+        } else {
+            gains.beta_c[(i, j - py)]
+        }
+    });
+    let mut h = Mat::<f64>::zeros(m, n);
+    for lag in 1..=p {
+        let (a, b) = (model.alpha(lag), model.beta(lag));
+        let (cy, cu) = ((p - lag) * m, py + (p - lag) * rc);
+        h.as_mut().submatrix_mut(0, cy, m, m).copy_from(a);
+        h.as_mut().submatrix_mut(0, cu, m, rc).copy_from(b);
+    }
+    let y_row = &h + model.beta(0) * &f;
+    // Shift registers for the y and u blocks; the newest y and u from the law.
+    let mut a = Mat::<f64>::zeros(n, n);
+    for k in 0..py - m {
+        a[(k, k + m)] = 1.0;
+    }
+    for k in py..n - rc {
+        a[(k, k + rc)] = 1.0;
+    }
+    a.as_mut().submatrix_mut(py - m, 0, m, n).copy_from(&y_row);
+    a.as_mut().submatrix_mut(n - rc, 0, rc, n).copy_from(&f);
+    match a.eigenvalues() {
+        Ok(ev) => ev.iter().map(|z| z.norm()).fold(0.0, f64::max),
+        Err(_) => f64::INFINITY,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::{GpcSettings, Variant, Weight};
+    use crate::model::ArxCoefficients;
+    use faer::mat;
+
+    /// y(t) = 0.9·y(t−1) + u(t−1) under u(t) = −k·y(t−1): the state [y(t−1); u(t−1)]
+    /// evolves by [[0.9, 1], [−k, 0]], whose eigenvalues are a complex pair of modulus √k
+    /// when 4k > 0.81.
+    #[test]
+    fn closed_loop_radius_of_a_first_order_loop() {
+        let model = ArxModel::from_coefficients(ArxCoefficients {
+            alpha: vec![mat![[0.9]]],
+            beta: vec![mat![[0.0]], mat![[1.0]]],
+            gamma: vec![],
+            eta: vec![],
+            coupling: vec![],
+            offset: vec![0.0],
+        })
+        .unwrap();
+        let s = GpcSettings::default()
+            .variant(Variant::Implicit)
+            .horizons(1, 1, 0)
+            .q1(Weight::Scalar(1.0))
+            .r1_scalar(1e-3);
+        let mut g = GpcGains::new(&model, &s).unwrap();
+        for k in [0.5, 2.0] {
+            g.alpha_c[(0, 0)] = -k;
+            g.beta_c[(0, 0)] = 0.0;
+            let r = closed_loop_radius(&model, &g);
+            assert!((r - f64::sqrt(k)).abs() < 1e-12, "k {k}: radius {r}");
         }
     }
 }
