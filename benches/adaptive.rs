@@ -1,11 +1,17 @@
 //! Adaptive GPC at the report's size (m = 3, r_c = 4, r_d = 4, p = 8: 96 regressors):
 //! one streaming update of the forgetting identifier, one adaptive step between checks,
-//! the prediction check on the 200-sample window, and one redesign (estimate + GPC design
-//! + bumpless switch). Their sum is the worst-case control period of a redesign step.
+//! the prediction check on the 200-sample window, one redesign (estimate + GPC design +
+//! bumpless switch), the stability test of a candidate (the spectral radius of its gains
+//! closed around its model) and the validation of a candidate (two one-step predictions
+//! on the 33 samples since its estimate). A redesign step runs the check twice (running
+//! model and candidate), the redesign and the stability test; the validation comes
+//! `validation_samples` steps later.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use faer::Mat;
-use gpc_core::control::{AdaptiveGpc, AdaptiveSettings, GpcController, GpcGains, GpcSettings};
+use gpc_core::control::{
+    AdaptiveGpc, AdaptiveSettings, GpcController, GpcGains, GpcSettings, closed_loop_radius,
+};
 use gpc_core::{ArxAccumulator, ArxSpec, Experiment};
 use ridectl_workspace::{gaussian, report_size_model, rng};
 use std::hint::black_box;
@@ -45,6 +51,24 @@ fn bench(c: &mut Criterion) {
             let m = acc.estimate().unwrap();
             let g = GpcGains::new(&m, &settings).unwrap();
             black_box(ctl.with_gains(g).unwrap());
+        });
+    });
+
+    let gains = GpcGains::new(&model, &settings).unwrap();
+    c.bench_function("adaptive/stability_test", |b| {
+        b.iter(|| black_box(closed_loop_radius(black_box(&model), &gains)));
+    });
+
+    let fresh = 33;
+    let (uv, yv, dv) = (
+        u.as_ref().subrows(0, fresh),
+        y.as_ref().subrows(0, fresh),
+        d.as_ref().subrows(0, fresh),
+    );
+    c.bench_function("adaptive/validation", |b| {
+        b.iter(|| {
+            let e = Experiment::new(uv, yv).with_disturbances(dv);
+            black_box((model.predict(&e).unwrap(), model.predict(&e).unwrap()))
         });
     });
 

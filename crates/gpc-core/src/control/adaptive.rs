@@ -529,8 +529,11 @@ impl AdaptiveGpc {
 /// `x(t) = [y(t−p); …; y(t−1); u(t−p); …; u(t−1)]`:
 /// `u(t) = α_c y_p + β_c u_p = F x(t)` and
 /// `y(t) = Σᵢ αᵢ y(t−i) + β₀ u(t) + Σᵢ βᵢ u(t−i) = (H + β₀F) x(t)`.
-/// Infinite when the eigenvalues cannot be computed.
-fn closed_loop_radius(model: &ArxModel, gains: &GpcGains) -> f64 {
+/// Infinite when the eigenvalues cannot be computed. The adaptive controller's stability
+/// test (`AdaptiveSettings::max_closed_loop_radius`); public so that a design can be
+/// checked, and the test's cost measured, on its own.
+#[must_use]
+pub fn closed_loop_radius(model: &ArxModel, gains: &GpcGains) -> f64 {
     let (p, m, rc) = (model.order(), model.n_outputs(), model.n_controls());
     let (py, n) = (p * m, p * (m + rc));
     let f = Mat::from_fn(rc, n, |i, j| {

@@ -19,4 +19,4 @@ pub use constrained::{
 mod export;
 pub use export::{GAINS_FORMAT, GAINS_FORMAT_VERSION, GainExport};
 mod adaptive;
-pub use adaptive::{AdaptiveEvent, AdaptiveGpc, AdaptiveSettings};
+pub use adaptive::{AdaptiveEvent, AdaptiveGpc, AdaptiveSettings, closed_loop_radius};
