@@ -191,3 +191,28 @@ fn sample_times_is_sample_at_each_time() {
     }
     w.sample_times(&times, 0, &mut [], &mut []);
 }
+
+#[test]
+fn preview_is_the_road_the_plant_samples_bit_for_bit() {
+    // Analytic roads evaluate height and slope together in `sample` (one sin_cos for the
+    // sine road), so the preview must take the same path to show the plant's road.
+    fn check<R: RoadProfile>(road: R, v: f64) {
+        let w = WheelInputs::new(road, v, 3.3);
+        let mut d = [[0.0; 4]; 8];
+        let (mut z, mut vz) = ([0.0; 4], [0.0; 4]);
+        for t0 in [0.0, 2.71, 3.3, 5.0] {
+            w.preview(t0, 0.01, &mut d);
+            for (k, row) in d.iter().enumerate() {
+                w.sample(t0 + 0.01 * k as f64, &mut z, &mut vz);
+                assert_eq!(
+                    row.map(f64::to_bits),
+                    z.map(f64::to_bits),
+                    "t {t0} + {k}·0.01"
+                );
+            }
+        }
+    }
+    check(SineRoad::report(), 40.0 / 3.6);
+    check(CurbRoad::report(), 20.0 / 3.6);
+    check(perryman3_surrogate(PERRYMAN3_SURROGATE_SEED), 20.0 / 3.6);
+}

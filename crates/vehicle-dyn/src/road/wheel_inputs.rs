@@ -53,14 +53,17 @@ impl<R: RoadProfile> WheelInputs<R> {
         if i < 2 { xf } else { xf - self.wheelbase_m }
     }
 
-    /// Road heights under the four tires (FL, FR, RL, RR) at `t_s`, m.
+    /// Road heights under the four tires (FL, FR, RL, RR) at `t_s`, m: one two-track lookup
+    /// per axle, the same bits as the heights [`WheelRoad::sample`] gives the plant (so the
+    /// preview a controller sees is the road the plant is driven over, to the bit).
     #[inline]
     pub fn heights_m(&self, t_s: f64) -> [f64; 4] {
         let mut z = [0.0; 4];
-        for (i, zi) in z.iter_mut().enumerate() {
-            *zi = self
+        for axle in 0..2 {
+            let (h, _) = self
                 .profile
-                .height_m(TRACKS[i], self.tire_position_m(i, t_s));
+                .both_tracks(self.tire_position_m(2 * axle, t_s));
+            z[2 * axle..2 * axle + 2].copy_from_slice(&h);
         }
         z
     }
