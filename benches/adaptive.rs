@@ -59,33 +59,24 @@ fn bench(c: &mut Criterion) {
         b.iter(|| black_box(closed_loop_radius(black_box(&model), &gains)));
     });
 
-    let fresh = 33;
-    let (uv, yv, dv) = (
-        u.as_ref().subrows(0, fresh),
-        y.as_ref().subrows(0, fresh),
-        d.as_ref().subrows(0, fresh),
-    );
+    // The first `n` samples as an experiment: the validation's 33 fresh samples (25 since
+    // the estimate plus the order) and the check's 200-sample window.
+    let first = |n: usize| {
+        Experiment::new(u.as_ref().subrows(0, n), y.as_ref().subrows(0, n))
+            .with_disturbances(d.as_ref().subrows(0, n))
+    };
+    let fresh = first(33);
     c.bench_function("adaptive/validation", |b| {
         b.iter(|| {
-            let e = Experiment::new(uv, yv).with_disturbances(dv);
-            black_box((model.predict(&e).unwrap(), model.predict(&e).unwrap()))
+            black_box((
+                model.predict(&fresh).unwrap(),
+                model.predict(&fresh).unwrap(),
+            ))
         });
     });
-
-    let window = 200;
-    let (uw, yw, dw) = (
-        u.as_ref().subrows(0, window),
-        y.as_ref().subrows(0, window),
-        d.as_ref().subrows(0, window),
-    );
+    let window = first(200);
     c.bench_function("adaptive/prediction_check", |b| {
-        b.iter(|| {
-            black_box(
-                model
-                    .predict(&Experiment::new(uw, yw).with_disturbances(dw))
-                    .unwrap(),
-            )
-        });
+        b.iter(|| black_box(model.predict(&window).unwrap()));
     });
 
     let quiet = AdaptiveSettings {

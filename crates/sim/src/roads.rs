@@ -6,7 +6,7 @@ use crate::error::ConfigError;
 use std::sync::Arc;
 use vehicle_dyn::road::{
     CurbRoad, FlatRoad, Iso8608Params, PERRYMAN3_SURROGATE_SEED, RoadClass, RoadProfile, SineRoad,
-    TabulatedRoad, Track, perryman3_surrogate,
+    TabulatedRoad, Track, both_tracks_each, perryman3_surrogate,
 };
 
 /// A road profile of any kind (static dispatch; tables shared between threads).
@@ -65,11 +65,7 @@ impl RoadProfile for Road {
     fn both_tracks_at(&self, x_m: &[f64], height_m: &mut [[f64; 2]], slope: &mut [[f64; 2]]) {
         match self {
             Road::Table(r) => r.both_tracks_at(x_m, height_m, slope),
-            _ => {
-                for ((&x, h), s) in x_m.iter().zip(height_m).zip(slope) {
-                    (*h, *s) = self.both_tracks(x);
-                }
-            }
+            _ => both_tracks_each(self, x_m, height_m, slope),
         }
     }
 }

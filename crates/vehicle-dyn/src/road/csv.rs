@@ -351,18 +351,13 @@ impl RoadProfile for TabulatedRoad {
     fn both_tracks_at(&self, x_m: &[f64], height_m: &mut [[f64; 2]], slope: &mut [[f64; 2]]) {
         let mut last: Option<&Segment> = None;
         for ((&x, h), s) in x_m.iter().zip(height_m).zip(slope) {
-            let g = match last {
-                Some(g) if x >= g.x[0] && x < g.x[1] => g,
-                _ => match self.segment(x) {
-                    Some(g) => {
-                        last = Some(g);
-                        g
-                    }
-                    None => {
-                        (*h, *s) = self.both_tracks(x);
-                        continue;
-                    }
-                },
+            last = last
+                .filter(|g| x >= g.x[0] && x < g.x[1])
+                .or_else(|| self.segment(x));
+            let Some(g) = last else {
+                // Outside the table (or NaN): the held end heights.
+                (*h, *s) = self.both_tracks(x);
+                continue;
             };
             *h = [g.height(0, x), g.height(1, x)];
             *s = g.slope;

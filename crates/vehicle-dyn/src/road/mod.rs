@@ -53,9 +53,22 @@ pub trait RoadProfile {
     /// table lookup can start from the previous segment). Must not allocate.
     #[inline]
     fn both_tracks_at(&self, x_m: &[f64], height_m: &mut [[f64; 2]], slope: &mut [[f64; 2]]) {
-        for ((&x, h), s) in x_m.iter().zip(height_m).zip(slope) {
-            (*h, *s) = self.both_tracks(x);
-        }
+        both_tracks_each(self, x_m, height_m, slope);
+    }
+}
+
+/// The default body of [`RoadProfile::both_tracks_at`]: [`RoadProfile::both_tracks`] at
+/// each distance (for an override to fall back on, e.g. a road type that dispatches to a
+/// table only for some of its variants).
+#[inline]
+pub fn both_tracks_each<R: RoadProfile + ?Sized>(
+    road: &R,
+    x_m: &[f64],
+    height_m: &mut [[f64; 2]],
+    slope: &mut [[f64; 2]],
+) {
+    for ((&x, h), s) in x_m.iter().zip(height_m).zip(slope) {
+        (*h, *s) = road.both_tracks(x);
     }
 }
 

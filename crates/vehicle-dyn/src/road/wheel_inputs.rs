@@ -58,13 +58,8 @@ impl<R: RoadProfile> WheelInputs<R> {
     /// preview a controller sees is the road the plant is driven over, to the bit).
     #[inline]
     pub fn heights_m(&self, t_s: f64) -> [f64; 4] {
-        let mut z = [0.0; 4];
-        for axle in 0..2 {
-            let (h, _) = self
-                .profile
-                .both_tracks(self.tire_position_m(2 * axle, t_s));
-            z[2 * axle..2 * axle + 2].copy_from_slice(&h);
-        }
+        let (mut z, mut v) = ([0.0; 4], [0.0; 4]);
+        self.sample(t_s, &mut z, &mut v);
         z
     }
 
