@@ -5,8 +5,10 @@ use faer::{Mat, MatMut, MatRef};
 
 /// `‖A‖₁`: the largest absolute column sum.
 pub(crate) fn norm1(a: MatRef<'_, f64>) -> f64 {
+    // faer's entrywise `norm_l1` of a column is vectorised; an iterator sum is a serial
+    // chain of dependent adds (4 µs for the report-size Gram, a tenth of a fit).
     (0..a.ncols())
-        .map(|j| a.col(j).iter().map(|v| v.abs()).sum::<f64>())
+        .map(|j| a.col(j).norm_l1())
         .fold(0.0, f64::max)
 }
 

@@ -3,6 +3,7 @@
 
 pub(crate) mod data;
 mod gram;
+mod hankel_products;
 mod scratch;
 pub(crate) mod solve;
 pub(crate) mod spec;

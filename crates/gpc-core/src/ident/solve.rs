@@ -3,6 +3,7 @@
 
 use super::data::Prepared;
 use super::gram;
+use super::hankel_products;
 use super::scratch;
 use super::spec::{ArxSpec, Layout, LstsqMethod, SolverUsed};
 use crate::error::{Channel, IdentificationError};
@@ -189,7 +190,7 @@ pub(crate) fn cholesky_solve(l: MatRef<'_, f64>, mut rhs: MatMut<'_, f64>) {
 pub(crate) fn shifted_norm1(a: MatRef<'_, f64>, shift: f64) -> f64 {
     if shift > 0.0 {
         (0..a.ncols())
-            .map(|j| a.col(j).iter().map(|v| v.abs()).sum::<f64>() + shift)
+            .map(|j| a.col(j).norm_l1() + shift)
             .fold(0.0, f64::max)
     } else {
         norm1(a)
@@ -315,12 +316,12 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
     let mut theta = rhs.subcols(0, m).to_owned();
 
     // Iterative refinement against the data itself (corrected semi-normal equations): the
-    // residual is computed from the strided view of the samples, so the result reaches
-    // QR-grade accuracy. The residual is kept transposed (m × windows): faer's kernels run
-    // the short-and-wide product faster than the tall-and-thin one here.
-    let mut theta_ext = Mat::<f64>::zeros(n_ext, m);
-    let mut rt = Mat::<f64>::zeros(m, windows);
-    let mut grad_ext = Mat::<f64>::zeros(n_ext, m);
+    // residual is computed from the samples themselves (the regressor's windows are
+    // slices of them), so the result reaches QR-grade accuracy. θ and the gradient are
+    // n_ext × m column-major, the residual window-major (see `hankel_products`).
+    let mut theta_ext = vec![0.0; n_ext * m];
+    let mut rt = vec![0.0; windows * m];
+    let mut grad_ext = vec![0.0; n_ext * m];
     // One refinement step contracts the normal-equation error by about cond(V)²·ε; at the
     // Gram limit (cond ≤ 3e4 by default) that is ≤ 2e-7, so one step already lands at the
     // accuracy of the residual itself (QR grade). A second step is taken only for a
@@ -335,28 +336,21 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
     for _ in 0..steps {
         for (i, &e) in layout.regressors.iter().enumerate() {
             for a in 0..m {
-                theta_ext[(e, a)] = theta[(i, a)];
+                theta_ext[e + a * n_ext] = theta[(i, a)];
             }
         }
         for (a, &t) in layout.targets.iter().enumerate() {
-            theta_ext[(t, a)] = -1.0;
+            theta_ext[t + a * n_ext] = -1.0;
         }
         // rᵀ = θᵀΦᵀ − yᵀ over every window of every experiment.
-        let residual = |piece: &Piece, mut out: MatMut<'_, f64>| {
-            matmul(
-                out.rb_mut(),
-                Accum::Replace,
-                theta_ext.transpose(),
-                gram::xt_view(view(piece), nc, p),
-                1.0,
-                Par::Seq,
-            );
+        let residual = |piece: &Piece, out: &mut [f64]| {
+            hankel_products::residual(view(piece), nc, n_ext, &theta_ext, m, out);
         };
         if pieces.len() > 1 {
             let mut outs = Vec::with_capacity(pieces.len());
-            let mut rest = rt.as_mut();
+            let mut rest = &mut rt[..];
             for piece in &pieces {
-                let (head, tail) = rest.split_at_col_mut(piece.len - p);
+                let (head, tail) = rest.split_at_mut((piece.len - p) * m);
                 outs.push(head);
                 rest = tail;
             }
@@ -365,50 +359,41 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
                 .for_each(|(out, piece)| residual(piece, out));
         } else {
             for piece in &pieces {
-                residual(
-                    piece,
-                    rt.as_mut().subcols_mut(piece.first_window, piece.len - p),
-                );
+                let k0 = piece.first_window;
+                residual(piece, &mut rt[k0 * m..(k0 + piece.len - p) * m]);
             }
         }
         if spec.remove_mean {
             for a in 0..m {
-                let mu = rt.row(a).iter().sum::<f64>() / w;
-                rt.row_mut(a).iter_mut().for_each(|v| *v -= mu);
+                let mu = rt.iter().skip(a).step_by(m).sum::<f64>() / w;
+                rt.iter_mut().skip(a).step_by(m).for_each(|v| *v -= mu);
             }
         }
         // g = Φ r, summed over the pieces in their order.
-        let gradient = |piece: &Piece, out: MatMut<'_, f64>| {
-            matmul(
-                out,
-                Accum::Replace,
-                gram::xt_view(view(piece), nc, p),
-                rt.as_ref()
-                    .subcols(piece.first_window, piece.len - p)
-                    .transpose(),
-                1.0,
-                Par::Seq,
-            );
+        let gradient = |piece: &Piece, out: &mut [f64]| {
+            let k0 = piece.first_window;
+            let r = &rt[k0 * m..(k0 + piece.len - p) * m];
+            hankel_products::gradient(view(piece), nc, n_ext, r, m, out);
         };
         if pieces.len() > 1 {
-            let partial: Vec<Mat<f64>> = pieces
+            let partial: Vec<Vec<f64>> = pieces
                 .par_iter()
                 .map(|piece| {
-                    let mut g = Mat::<f64>::zeros(n_ext, m);
-                    gradient(piece, g.as_mut());
+                    let mut g = vec![0.0; n_ext * m];
+                    gradient(piece, &mut g);
                     g
                 })
                 .collect();
             grad_ext.fill(0.0);
             for gp in &partial {
-                grad_ext += gp;
+                grad_ext.iter_mut().zip(gp).for_each(|(a, b)| *a += b);
             }
         } else {
-            gradient(&pieces[0], grad_ext.as_mut());
+            gradient(&pieces[0], &mut grad_ext);
         }
         // δ solves (A + shift·I) δ = −(g + shift·θ), the gradient of the ridge objective.
         let neg_grad = Mat::from_fn(n, m, |i, a| {
-            -(grad_ext[(layout.regressors[i], a)] + shift * theta[(i, a)])
+            -(grad_ext[layout.regressors[i] + a * n_ext] + shift * theta[(i, a)])
         });
         let mut delta = neg_grad.clone();
         cholesky_solve(l, delta.as_mut());
@@ -416,8 +401,8 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
         // ‖r + Φδ‖² = ‖r‖² + 2 gᵀδ + δᵀAδ, with Aδ = −(g + shift·θ) − shift·δ from the
         // solve itself, so A is not needed after its factorisation.
         for a in 0..m {
-            let rr: f64 = rt.row(a).iter().map(|v| v * v).sum();
-            let g = grad_ext.col_as_slice(a);
+            let rr: f64 = rt.iter().skip(a).step_by(m).map(|v| v * v).sum();
+            let g = &grad_ext[a * n_ext..(a + 1) * n_ext];
             let (mut gd, mut dgd) = (0.0, 0.0);
             for ((&e, d), ng) in layout
                 .regressors
