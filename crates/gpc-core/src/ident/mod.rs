@@ -3,7 +3,7 @@
 
 pub(crate) mod data;
 mod gram;
-mod hankel_products;
+mod residual;
 mod scratch;
 pub(crate) mod solve;
 pub(crate) mod spec;

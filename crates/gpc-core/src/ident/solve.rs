@@ -3,7 +3,7 @@
 
 use super::data::Prepared;
 use super::gram;
-use super::hankel_products;
+use super::residual::residual as window_residual;
 use super::scratch;
 use super::spec::{ArxSpec, Layout, LstsqMethod, SolverUsed};
 use crate::error::{Channel, IdentificationError};
@@ -318,7 +318,7 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
     // Iterative refinement against the data itself (corrected semi-normal equations): the
     // residual is computed from the samples themselves (the regressor's windows are
     // slices of them), so the result reaches QR-grade accuracy. θ and the gradient are
-    // n_ext × m column-major, the residual window-major (see `hankel_products`).
+    // n_ext × m column-major, the residual window-major (see `residual`).
     let mut theta_ext = vec![0.0; n_ext * m];
     let mut rt = vec![0.0; windows * m];
     let mut grad_ext = vec![0.0; n_ext * m];
@@ -344,7 +344,7 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
         }
         // rᵀ = θᵀΦᵀ − yᵀ over every window of every experiment.
         let residual = |piece: &Piece, out: &mut [f64]| {
-            hankel_products::residual(view(piece), nc, n_ext, &theta_ext, m, out);
+            window_residual(view(piece), nc, n_ext, &theta_ext, m, out);
         };
         if pieces.len() > 1 {
             let mut outs = Vec::with_capacity(pieces.len());
@@ -371,9 +371,16 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
         }
         // g = Φ r, summed over the pieces in their order.
         let gradient = |piece: &Piece, out: &mut [f64]| {
-            let k0 = piece.first_window;
-            let r = &rt[k0 * m..(k0 + piece.len - p) * m];
-            hankel_products::gradient(view(piece), nc, n_ext, r, m, out);
+            let (k0, nw) = (piece.first_window, piece.len - p);
+            let r = MatRef::from_column_major_slice(&rt[k0 * m..(k0 + nw) * m], m, nw);
+            matmul(
+                MatMut::from_column_major_slice_mut(out, n_ext, m),
+                Accum::Replace,
+                gram::xt_view(view(piece), nc, p),
+                r.transpose(),
+                1.0,
+                Par::Seq,
+            );
         };
         if pieces.len() > 1 {
             let partial: Vec<Vec<f64>> = pieces
