@@ -186,15 +186,10 @@ pub(crate) fn cholesky_solve(l: MatRef<'_, f64>, mut rhs: MatMut<'_, f64>) {
     solve_upper_triangular_in_place(l.transpose(), rhs, Par::Seq);
 }
 
-/// `‖a + shift·I‖₁` of a symmetric `a`.
+/// `‖a + shift·I‖₁` of a symmetric `a` with a non-negative diagonal (a Gram matrix): the
+/// shift adds to every column's sum, so to the largest.
 pub(crate) fn shifted_norm1(a: MatRef<'_, f64>, shift: f64) -> f64 {
-    if shift > 0.0 {
-        (0..a.ncols())
-            .map(|j| a.col(j).norm_l1() + shift)
-            .fold(0.0, f64::max)
-    } else {
-        norm1(a)
-    }
+    norm1(a) + shift.max(0.0)
 }
 
 /// `cond₂(V)` estimated from the Cholesky factor of `VVᵀ` (plus shift): the square root
