@@ -222,6 +222,26 @@ impl FullCar {
     /// written out because LLVM does not inline a closure over `deriv` into its four call
     /// sites there (not inlined, the step measured ~25 % slower).
     fn step_passive(&mut self, road: &dyn WheelRoad, u: &[f64; 4]) -> Result<(), StepError> {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the processor has AVX, checked just above.
+            return unsafe { self.step_passive_avx(road, u) };
+        }
+        self.step_passive_body(road, u)
+    }
+
+    /// [`Self::step_passive_body`] compiled with AVX: the four corners' force laws and the
+    /// state updates run four lanes wide instead of SSE2's two. Without fused
+    /// multiply-adds (Rust never contracts `a * b + c`) every operation rounds as in the
+    /// SSE2 build, so both give the same bits.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    fn step_passive_avx(&mut self, road: &dyn WheelRoad, u: &[f64; 4]) -> Result<(), StepError> {
+        self.step_passive_body(road, u)
+    }
+
+    #[inline(always)]
+    fn step_passive_body(&mut self, road: &dyn WheelRoad, u: &[f64; 4]) -> Result<(), StepError> {
         type Xp = SVector<f64, FULL_CAR_STATES>;
         let t0 = self.time_s();
         let h = self.integrator.substep_s();
@@ -496,4 +516,65 @@ pub(crate) fn linearize_with(
         d,
         n_corners: nc,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::road::{CurbRoad, WheelInputs, perryman3_surrogate};
+
+    /// Step one car through `step` (the AVX build where the processor has it) and one
+    /// through the portable body, and return how many steps had a wheel in the air and a
+    /// stroke past a stop; every state must agree bit for bit.
+    fn compare_builds(road: &dyn WheelRoad, steps: usize) -> (usize, usize) {
+        let p = FullCarParams::hmmwv_modified();
+        let integ = Integrator::new(0.01, 10).unwrap();
+        let (mut fast, mut portable) = (
+            FullCar::new(&p, integ).unwrap(),
+            FullCar::new(&p, integ).unwrap(),
+        );
+        let travel = [
+            p.front.suspension.travel_rebound_m,
+            p.front.suspension.travel_compression_m,
+        ];
+        let (mut airborne, mut on_stop) = (0, 0);
+        for k in 0..steps {
+            let u = [0.0; 4];
+            fast.step(road, &u, &mut []).unwrap();
+            portable.step_passive_body(road, &u).unwrap();
+            for (a, b) in fast.state().iter().zip(portable.state()) {
+                assert_eq!(a.to_bits(), b.to_bits(), "step {k}: {a} vs {b}");
+            }
+            for i in 0..4 {
+                let (qa, qb) = (Quantity::WheelLoad(i), Quantity::SuspensionForce(i));
+                for q in [qa, qb] {
+                    let (a, b) = (fast.quantity(q).unwrap(), portable.quantity(q).unwrap());
+                    assert_eq!(a.to_bits(), b.to_bits(), "step {k}: {q:?}");
+                }
+                airborne += usize::from(fast.quantity(qa).unwrap() == 0.0);
+                let s = fast.quantity(Quantity::Stroke(i)).unwrap();
+                on_stop += usize::from(s > travel[0].min(travel[1]) || s < -travel[1]);
+            }
+        }
+        (airborne, on_stop)
+    }
+
+    #[test]
+    fn vector_build_equals_the_portable_build_bit_for_bit() {
+        let p = FullCarParams::hmmwv_modified();
+        let v = 20.0 / 3.6;
+        let rough = WheelInputs::new(perryman3_surrogate(3), v, p.wheelbase_m())
+            .starting_at(p.wheelbase_m());
+        compare_builds(&rough, (150.0 / v / 0.01) as usize);
+        // A 0.3 m curb at 60 km/h: wheels leave the ground and strokes reach the stops,
+        // so every branch of the force laws runs in both builds.
+        let v = 60.0 / 3.6;
+        let curb = CurbRoad {
+            height_m: 0.3,
+            ..CurbRoad::report()
+        };
+        let curb = WheelInputs::new(curb, v, p.wheelbase_m());
+        let (airborne, on_stop) = compare_builds(&curb, (60.0 / v / 0.01) as usize);
+        assert!(airborne > 0 && on_stop > 0, "{airborne} {on_stop}");
+    }
 }
