@@ -25,21 +25,27 @@ fn bench(c: &mut Criterion) {
         })
     });
     g.finish();
-    // Real-time factor from a direct timing of the same run (criterion prints the time).
-    let t0 = std::time::Instant::now();
-    let reps = 20;
-    for _ in 0..reps {
-        car.reset();
-        for _ in 0..n_steps {
-            car.step(&road, black_box(&[0.0; 4]), &mut []).unwrap();
-        }
-    }
-    let per_run = t0.elapsed().as_secs_f64() / reps as f64;
+    // Real-time factor from a direct timing of the same run (criterion prints the time):
+    // the median of single runs, so that a burst of load on the shared machine moves it
+    // as little as it moves criterion's median.
+    let mut per_run: Vec<f64> = (0..51)
+        .map(|_| {
+            let t0 = std::time::Instant::now();
+            car.reset();
+            for _ in 0..n_steps {
+                car.step(&road, black_box(&[0.0; 4]), &mut []).unwrap();
+            }
+            t0.elapsed().as_secs_f64()
+        })
+        .collect();
+    per_run.sort_by(f64::total_cmp);
+    let median = per_run[per_run.len() / 2];
     println!(
-        "full_car: {sim_time_s:.2} s simulated ({n_steps} control steps, {} substeps) in {:.3} ms: {:.0}x real time",
+        "full_car: {sim_time_s:.2} s simulated ({n_steps} control steps, {} substeps) in {:.3} ms (median of {} runs): {:.0}x real time",
         n_steps * 10,
-        per_run * 1e3,
-        sim_time_s / per_run
+        median * 1e3,
+        per_run.len(),
+        sim_time_s / median
     );
 }
 
