@@ -172,6 +172,35 @@ fn gram_fast_path_meets_the_qr_grade_bound_at_moderate_condition() {
     }
 }
 
+/// On unscaled channels the Gram path's estimate is of `cond₂(V)` itself: incremental
+/// condition estimation on the Cholesky factor never exceeds it (both singular values it
+/// reports are attained by actual vectors) and should not fall far short.
+#[test]
+fn gram_condition_estimate_is_a_close_lower_bound_of_cond2() {
+    let mut worst: f64 = 1.0;
+    for (eps, seed) in [(1.0, 10u64), (3e-2, 5), (1e-2, 6), (3e-3, 7), (1e-3, 8)] {
+        let (u, y) = near_dependent_case(eps, seed);
+        let (vt, _) = regressor_matrix(&u, &y, None, 2, true, false);
+        let cond = true_cond(&vt);
+        let spec = ArxSpec::new(2, 1, 1).scale_channels(false);
+        let model = identify(&spec, &[Experiment::new(u.as_ref(), y.as_ref())]).unwrap();
+        let rep = model.fit_report().unwrap();
+        assert_eq!(rep.solver, SolverUsed::GramCholesky, "eps {eps}");
+        let est = rep.condition_estimate;
+        println!("eps {eps:.0e}: cond₂(V) {cond:.4e}, Gram-path estimate {est:.4e}");
+        assert!(
+            est <= cond * (1.0 + 1e-6),
+            "eps {eps}: estimate {est:.4e} > cond {cond:.4e}"
+        );
+        worst = worst.max(cond / est);
+    }
+    println!("worst cond₂(V) / estimate: {worst:.3}");
+    assert!(
+        worst < 10.0,
+        "estimate short of cond₂(V) by a factor {worst:.2}"
+    );
+}
+
 #[test]
 fn ridge_equals_its_closed_form() {
     let (u, d, y) = noisy_case(7, 300, 4, 2, 2, 1);

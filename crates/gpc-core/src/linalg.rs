@@ -1,5 +1,6 @@
-//! Small dense helpers that faer does not provide: 1-norms and the Hager–Higham estimate
-//! of `‖A⁻¹‖₁` from solves with `A` and `Aᵀ` (LAPACK `dlacon`, Higham 1988).
+//! Small dense helpers that faer does not provide: 1-norms, the Hager–Higham estimate of
+//! `‖A⁻¹‖₁` from solves with `A` and `Aᵀ` (LAPACK `dlacon`, Higham 1988), and incremental
+//! condition estimation of a triangular factor (Bischof 1990).
 
 use faer::{Mat, MatMut, MatRef};
 
@@ -31,10 +32,8 @@ pub(crate) fn inv_norm1_estimate(
 }
 
 /// The two vectors the estimator starts from (`n × 2`): the first iterate `1/n` and
-/// Higham's alternating-sign vector. A caller with other right-hand sides for the same
-/// matrix can solve them in the same call and hand the two solved columns to
-/// [`inv_norm1_estimate_from`].
-pub(crate) fn estimate_start(n: usize) -> Mat<f64> {
+/// Higham's alternating-sign vector.
+fn estimate_start(n: usize) -> Mat<f64> {
     Mat::<f64>::from_fn(n, 2, |i, j| {
         if j == 0 {
             1.0 / n as f64
@@ -46,7 +45,7 @@ pub(crate) fn estimate_start(n: usize) -> Mat<f64> {
 }
 
 /// [`inv_norm1_estimate`] given `A⁻¹` applied to the two columns of [`estimate_start`].
-pub(crate) fn inv_norm1_estimate_from(
+fn inv_norm1_estimate_from(
     first: MatRef<'_, f64>,
     mut solve: impl FnMut(MatMut<'_, f64>),
     mut solve_t: impl FnMut(MatMut<'_, f64>),
@@ -96,6 +95,175 @@ pub(crate) fn inv_norm1_estimate_from(
     estimate.max(alt_norm)
 }
 
+/// Incremental estimate of `σ_max(L) / σ_min(L)` for an `n × n` lower-triangular `L`
+/// (Bischof, "Incremental condition estimation", SIAM J. Matrix Anal. Appl. 11, 1990; the
+/// estimator LAPACK's `xLAIC1` implements). For the Cholesky factor `L Lᵀ = VVᵀ` this is
+/// `cond₂(V)`: the singular values of `L` are those of `V`.
+///
+/// It grows the trailing blocks `L[k.., k..]` one column at a time, `k = n−1 … 0`, and keeps
+/// for each end of the spectrum a unit vector `x` with `‖xᵀ L[k+1.., k+1..]‖ = σ̃`. The
+/// new block is `[γ 0; w L']`, so `x̂ = (c, s·x)` gives
+/// `‖x̂ᵀ L̂‖² = (cγ + sα)² + s²σ̃²` with `α = xᵀw`, a quadratic form in the unit `(c, s)`
+/// whose extreme eigenvalues are the new squared estimates. Both estimates are attained by
+/// actual unit vectors, so `σ̃_max ≤ σ_max` and `σ̃_min ≥ σ_min`: the result never
+/// exceeds the true condition number (up to rounding) and is, like every estimator, a
+/// lower bound that is in practice within a small factor of it.
+///
+/// It costs four passes of `n²/2` over contiguous columns and no solves: for the
+/// report-size Gram that is ~2 µs against ~14 µs for the Hager–Higham estimate, whose
+/// solves are dominated by their call overhead at this size. `x_max` and `x_min` are
+/// scratch of length `n`; the result is `∞` for a singular factor.
+pub(crate) fn triangular_condition_ice(
+    l: MatRef<'_, f64>,
+    x_max: &mut [f64],
+    x_min: &mut [f64],
+) -> f64 {
+    let n = l.nrows();
+    if n == 0 {
+        return 1.0;
+    }
+    let Some(l) = l.try_as_col_major() else {
+        // Strided rows: copy into contiguous columns once (never the case here).
+        return triangular_condition_ice(l.to_owned().as_ref(), x_max, x_min);
+    };
+    // Each vector is kept as `μ·x̃`: the step `x̂ = (c, s·x)` then only scales `μ` and
+    // stores `c/μ'`, instead of rescaling all of `x` (two thirds of the passes otherwise).
+    let mut est = [
+        Extreme::new(&mut x_max[..n], l[(n - 1, n - 1)], true),
+        Extreme::new(&mut x_min[..n], l[(n - 1, n - 1)], false),
+    ];
+    for k in (0..n - 1).rev() {
+        let gamma = l[(k, k)];
+        let w = &l.col(k).as_slice()[k + 1..];
+        let [e_max, e_min] = &mut est;
+        let (a_max, a_min) = dot2(w, &e_max.x[k + 1..], &e_min.x[k + 1..]);
+        e_max.grow(k, a_max, gamma);
+        e_min.grow(k, a_min, gamma);
+    }
+    let (s_max, s_min) = (est[0].sigma, est[1].sigma);
+    if s_min > 0.0 {
+        s_max / s_min
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// One end of the spectrum in [`triangular_condition_ice`]: the estimate `σ̃` and its unit
+/// vector `μ·x̃` over the entries `k..n` grown so far.
+struct Extreme<'a> {
+    x: &'a mut [f64],
+    mu: f64,
+    sigma: f64,
+    largest: bool,
+}
+
+impl<'a> Extreme<'a> {
+    fn new(x: &'a mut [f64], gamma: f64, largest: bool) -> Self {
+        let n = x.len();
+        x[n - 1] = 1.0;
+        Self {
+            x,
+            mu: 1.0,
+            sigma: gamma.abs(),
+            largest,
+        }
+    }
+
+    /// Grows the vector by entry `k` given `α = xᵀw` (computed on `x̃`, so times `μ`).
+    #[inline]
+    fn grow(&mut self, k: usize, alpha_tilde: f64, gamma: f64) {
+        let (c, s, sigma) = ice_extreme(self.sigma, self.mu * alpha_tilde, gamma, self.largest);
+        self.sigma = sigma;
+        let mu = self.mu * s;
+        if mu.abs() < 1e-150 {
+            // The old part has all but vanished (s ≈ 0): fold μ into x̃ before it
+            // underflows, and restart from e_k when it is exactly 0.
+            let tail = &mut self.x[k + 1..];
+            if mu == 0.0 {
+                tail.fill(0.0);
+            } else {
+                tail.iter_mut().for_each(|v| *v *= mu);
+            }
+            self.x[k] = c;
+            self.mu = 1.0;
+        } else {
+            self.x[k] = c / mu;
+            self.mu = mu;
+        }
+    }
+}
+
+/// `(w·a, w·b)` with four partial sums each, so that the loop vectorises.
+#[inline]
+fn dot2(w: &[f64], a: &[f64], b: &[f64]) -> (f64, f64) {
+    let (mut sa, mut sb) = ([0.0; 4], [0.0; 4]);
+    let (wc, ac, bc) = (w.chunks_exact(4), a.chunks_exact(4), b.chunks_exact(4));
+    let (wr, ar, br) = (wc.remainder(), ac.remainder(), bc.remainder());
+    for ((w, a), b) in wc.zip(ac).zip(bc) {
+        for i in 0..4 {
+            sa[i] += w[i] * a[i];
+            sb[i] += w[i] * b[i];
+        }
+    }
+    let (mut ta, mut tb) = (
+        (sa[0] + sa[1]) + (sa[2] + sa[3]),
+        (sb[0] + sb[1]) + (sb[2] + sb[3]),
+    );
+    for ((w, a), b) in wr.iter().zip(ar).zip(br) {
+        ta += w * a;
+        tb += w * b;
+    }
+    (ta, tb)
+}
+
+/// One ICE step: the unit `(c, s)` that maximises (`largest`) or minimises
+/// `(cγ + sα)² + s²σ²` and the square root of that extreme, from the 2 × 2 form
+/// `[[γ², αγ], [αγ, α² + σ²]]` scaled by its largest entry's root against overflow.
+/// The smaller eigenvalue comes as `det / λ_max = γ²σ² / λ_max`, free of the cancellation
+/// of `(tr − √disc) / 2`, and each eigenvector from the difference that does not cancel.
+#[inline]
+fn ice_extreme(sigma: f64, alpha: f64, gamma: f64, largest: bool) -> (f64, f64, f64) {
+    let t = sigma.abs().max(alpha.abs()).max(gamma.abs());
+    if t == 0.0 {
+        return (0.0, 1.0, 0.0);
+    }
+    let inv_t = 1.0 / t;
+    let (sg, al, ga) = (sigma * inv_t, alpha * inv_t, gamma * inv_t);
+    let a = ga * ga;
+    let d = al * al + sg * sg;
+    let b = al * ga;
+    let half = 0.5 * (a - d);
+    let root = (half * half + b * b).sqrt();
+    let l_max = 0.5 * (a + d) + root;
+    // Eigenvector of λ_max: (λ_max − d, b) when a ≥ d, else (b, λ_max − a); both
+    // differences are `±half + root ≥ 0` without cancellation in the branch taken.
+    let (mut c, mut s) = if half >= 0.0 {
+        (half + root, b)
+    } else {
+        (b, root - half)
+    };
+    // Both entries are at most 2 after the scaling by t: no overflow without `hypot`.
+    let norm2 = c * c + s * s;
+    if norm2 > 0.0 {
+        let inv = 1.0 / norm2.sqrt();
+        c *= inv;
+        s *= inv;
+    } else {
+        // a = d and b = 0: every direction is an eigenvector.
+        (c, s) = (1.0, 0.0);
+    }
+    if largest {
+        (c, s, t * l_max.sqrt())
+    } else {
+        let l_min = if l_max > 0.0 {
+            (a * sg * sg) / l_max
+        } else {
+            0.0
+        };
+        (-s, c, t * l_min.sqrt())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -126,5 +294,69 @@ mod tests {
             "estimate {est} exceeds exact {exact}"
         );
         assert!(est >= exact / 3.0, "estimate {est} far below exact {exact}");
+    }
+
+    /// cond₂ of a lower-triangular matrix from its singular values (faer's SVD).
+    fn exact_condition(l: MatRef<'_, f64>) -> f64 {
+        let sv = l.singular_values().unwrap();
+        sv[0] / sv[sv.len() - 1]
+    }
+
+    /// Cholesky factor of `X Xᵀ` for an `n × (n + extra)` matrix `X`.
+    fn factor_of_gram(x: &Mat<f64>) -> Mat<f64> {
+        let g = x * x.transpose();
+        let llt = g.llt(faer::Side::Lower).unwrap();
+        llt.L().to_owned()
+    }
+
+    #[test]
+    fn ice_is_exact_on_diagonal_factors_and_a_lower_bound_close_to_cond2() {
+        use rand::{Rng, SeedableRng};
+        use rand_chacha::ChaCha8Rng;
+        let (mut xa, mut xb) = (vec![0.0; 128], vec![0.0; 128]);
+        // Diagonal: the estimate is max|d| / min|d| exactly, in any order.
+        let d = [3.0, -0.5, 7.0, 1e-3, 2.0];
+        let l = Mat::<f64>::from_fn(5, 5, |i, j| if i == j { d[i] } else { 0.0 });
+        let est = triangular_condition_ice(l.as_ref(), &mut xa, &mut xb);
+        assert!((est - 7e3).abs() <= 1e-9 * 7e3, "{est}");
+        // Singular: infinite.
+        let mut ls = l.clone();
+        ls[(2, 2)] = 0.0;
+        assert_eq!(
+            triangular_condition_ice(ls.as_ref(), &mut xa, &mut xb),
+            f64::INFINITY
+        );
+        // Random Gram factors, well to badly conditioned (columns of X graded over up to
+        // eight decades), and the Hilbert matrix's factor.
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let mut worst: f64 = 1.0;
+        for trial in 0..60 {
+            let n = 2 + trial % 40 + (trial / 40) * 60;
+            let decades = (trial % 5) as f64 * 2.0;
+            let x = Mat::<f64>::from_fn(n, n + 10, |i, _| {
+                let scale = 10f64.powf(-decades * i as f64 / n as f64);
+                scale * (rng.random::<f64>() - 0.5)
+            });
+            let l = factor_of_gram(&x);
+            let (est, exact) = (
+                triangular_condition_ice(l.as_ref(), &mut xa, &mut xb),
+                exact_condition(l.as_ref()),
+            );
+            assert!(
+                est <= exact * (1.0 + 1e-9),
+                "n {n}: estimate {est} > cond {exact}"
+            );
+            worst = worst.max(exact / est);
+        }
+        let h = Mat::<f64>::from_fn(8, 8, |i, j| 1.0 / (i + j + 1) as f64);
+        let l = h.llt(faer::Side::Lower).unwrap().L().to_owned();
+        let (est, exact) = (
+            triangular_condition_ice(l.as_ref(), &mut xa, &mut xb),
+            exact_condition(l.as_ref()),
+        );
+        assert!(est <= exact * (1.0 + 1e-6), "Hilbert: {est} > {exact}");
+        worst = worst.max(exact / est);
+        println!("ICE: worst underestimate of cond2 over 61 factors: factor {worst:.3}");
+        assert!(worst < 10.0, "ICE underestimates cond2 by {worst}");
     }
 }

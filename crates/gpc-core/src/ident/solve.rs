@@ -7,7 +7,7 @@ use super::residual::residual as window_residual;
 use super::scratch;
 use super::spec::{ArxSpec, Layout, LstsqMethod, SolverUsed};
 use crate::error::{Channel, IdentificationError};
-use crate::linalg::{estimate_start, inv_norm1_estimate, inv_norm1_estimate_from, norm1};
+use crate::linalg::{inv_norm1_estimate, norm1, triangular_condition_ice};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::cholesky_in_place;
 use faer::linalg::householder::{
@@ -186,29 +186,13 @@ pub(crate) fn cholesky_solve(l: MatRef<'_, f64>, mut rhs: MatMut<'_, f64>) {
     solve_upper_triangular_in_place(l.transpose(), rhs, Par::Seq);
 }
 
-/// `‖a + shift·I‖₁` of a symmetric `a` with a non-negative diagonal (a Gram matrix): the
-/// shift adds to every column's sum, so to the largest.
-pub(crate) fn shifted_norm1(a: MatRef<'_, f64>, shift: f64) -> f64 {
-    norm1(a) + shift.max(0.0)
-}
-
-/// `cond₂(V)` estimated from the Cholesky factor of `VVᵀ` (plus shift): the square root
-/// of a 1-norm condition estimate of the Gram matrix (`‖·‖₁` and `‖·‖₂` differ by at most
-/// `n`, so the square root keeps the estimate within `√n` of `cond₂(V)`, closer than a
-/// 1-norm estimate of `cond(R)` would be).
-pub(crate) fn gram_condition(a: MatRef<'_, f64>, shift: f64, l: MatRef<'_, f64>) -> f64 {
-    gram_condition_from_norm(shifted_norm1(a, shift), l)
-}
-
-/// [`gram_condition`] given `‖a + shift·I‖₁`; the Gram is symmetric, so the estimator's
-/// solves with the transpose are solves with the matrix itself.
-pub(crate) fn gram_condition_from_norm(norm: f64, l: MatRef<'_, f64>) -> f64 {
-    let inv = inv_norm1_estimate(
-        l.nrows(),
-        |x| cholesky_solve(l, x),
-        |x| cholesky_solve(l, x),
-    );
-    (norm * inv).sqrt()
+/// `cond₂(V)` estimated from the Cholesky factor `L` of `VVᵀ` (plus the ridge shift):
+/// the singular values of `L` are those of `V`, and incremental condition estimation gives
+/// their ratio from one pass over `L`'s columns, without solves (see
+/// [`triangular_condition_ice`]).
+pub(crate) fn factor_condition(l: MatRef<'_, f64>) -> f64 {
+    let n = l.nrows();
+    triangular_condition_ice(l, &mut vec![0.0; n], &mut vec![0.0; n])
 }
 
 /// Regression windows per piece of work on the Gram path. Long data is cut into pieces of
@@ -290,25 +274,15 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
     scratch::give(g);
     let n = layout.regressors.len();
     let shift = spec.ridge * w;
-    let norm = shifted_norm1(MatRef::from_column_major_slice(&l_buf, n, n), shift);
     cholesky_in_place_shifted(MatMut::from_column_major_slice_mut(&mut l_buf, n, n), shift)?;
     let l = MatRef::from_column_major_slice(&l_buf, n, n);
-    // The normal-equation solution and the condition estimator's first two solves share
-    // one call (the solution is wasted if the estimate then rules the path out).
-    let mut rhs = Mat::<f64>::zeros(n, m + 2);
-    rhs.subcols_mut(0, m).copy_from(&b);
-    rhs.subcols_mut(m, 2).copy_from(estimate_start(n));
-    cholesky_solve(l, rhs.as_mut());
-    let inv = inv_norm1_estimate_from(
-        rhs.subcols(m, 2),
-        |x| cholesky_solve(l, x),
-        |x| cholesky_solve(l, x),
-    );
-    let condition = (norm * inv).sqrt();
+    let condition = factor_condition(l);
     if !(condition.is_finite() && condition <= spec.gram_cond_limit) {
         return None;
     }
-    let mut theta = rhs.subcols(0, m).to_owned();
+    let mut rhs = b;
+    cholesky_solve(l, rhs.as_mut());
+    let mut theta = rhs;
 
     // Iterative refinement against the data itself (corrected semi-normal equations): the
     // residual is computed from the samples themselves (the regressor's windows are
@@ -318,9 +292,10 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
     let mut rt = vec![0.0; windows * m];
     let mut grad_ext = vec![0.0; n_ext * m];
     // One refinement step contracts the normal-equation error by about cond(V)²·ε; at the
-    // Gram limit (cond ≤ 3e4 by default) that is ≤ 2e-7, so one step already lands at the
-    // accuracy of the residual itself (QR grade). A second step is taken only for a
-    // user-raised limit, where the contraction is weaker.
+    // Gram limit (an estimate ≤ 3e4 by default, a true cond up to ~3e5 for an estimate a
+    // factor 10 short) that is ≤ 2e-5, so one step already lands within the QR-grade
+    // bound. A second step is taken only for a user-raised limit, where the contraction
+    // is weaker; every step must halve the last, which also catches an estimate far short.
     let steps = if condition * condition * f64::EPSILON > 1e-6 {
         2
     } else {

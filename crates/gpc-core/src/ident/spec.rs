@@ -82,8 +82,10 @@ pub struct ArxSpec {
     /// `≈ 1e-15` left by rounding in exactly dependent lagged outputs.
     pub rank_rtol: f64,
     /// Largest estimated `cond(V)` for which the Gram fast path is used. Default `3e4`:
-    /// with two refinement steps the Gram result is then within the QR-grade bound
-    /// `10·cond(V)·ε·‖Θ‖` even when the 1-norm estimate is off by `√n`.
+    /// one refinement step leaves about `(cond(V)²·ε)²` of the normal-equation error,
+    /// within the QR-grade bound `10·cond(V)·ε·‖Θ‖` up to a true `cond(V)` of about
+    /// `3e5`, so the result is QR grade even when the estimate (a lower bound) falls
+    /// short by a factor 10.
     pub gram_cond_limit: f64,
 }
 

@@ -1,7 +1,7 @@
 //! Streaming identification: an accumulator of the extended Gram matrix.
 
 use super::data::{Experiment, channel_scale, check_experiment, fill_slot};
-use super::solve::{self, Solution, cholesky, cholesky_solve, gram_condition, normal_equations};
+use super::solve::{self, Solution, cholesky, cholesky_solve, factor_condition, normal_equations};
 use super::spec::{ArxSpec, Layout, SolverUsed};
 use crate::error::IdentificationError;
 use crate::model::ArxModel;
@@ -260,7 +260,7 @@ impl ArxAccumulator {
         let n = layout.regressors.len();
         let m = layout.m;
         let chol = cholesky(ne.a_ref(), shift).and_then(|l| {
-            let cond = gram_condition(ne.a_ref(), shift, l.as_ref());
+            let cond = factor_condition(l.as_ref());
             (cond.is_finite() && cond <= STREAM_COND_LIMIT).then_some((l, cond))
         });
         let (theta, rank, condition, solver) = if let Some((l, cond)) = chol {
