@@ -126,34 +126,64 @@ pub(crate) fn triangular_condition_ice(
         // Strided rows: copy into contiguous columns once (never the case here).
         return triangular_condition_ice(l.to_owned().as_ref(), x_max, x_min);
     };
+    let (x_max, x_min) = (&mut x_max[..n], &mut x_min[..n]);
+    // The squares of the entries are formed unscaled (no division on the step's critical
+    // path); only if they overflow or underflow is the pass repeated on `L / max|L|`,
+    // which has the same condition number.
+    ice_pass(l, 1.0, x_max, x_min).unwrap_or_else(|| {
+        let big = (0..n)
+            .map(|j| l.col(j).subrows(j, n - j).norm_max())
+            .fold(0.0, f64::max);
+        if !(big.is_finite() && big > 0.0) {
+            return f64::INFINITY;
+        }
+        ice_pass(l, 1.0 / big, x_max, x_min).unwrap_or(f64::INFINITY)
+    })
+}
+
+/// One pass of [`triangular_condition_ice`] on `scale·L`; `None` when a square left the
+/// range of `f64`.
+fn ice_pass(
+    l: MatRef<'_, f64, usize, usize, faer::ContiguousFwd>,
+    scale: f64,
+    x_max: &mut [f64],
+    x_min: &mut [f64],
+) -> Option<f64> {
+    let n = l.nrows();
     // Each vector is kept as `μ·x̃`: the step `x̂ = (c, s·x)` then only scales `μ` and
     // stores `c/μ'`, instead of rescaling all of `x` (two thirds of the passes otherwise).
+    let g0 = scale * l[(n - 1, n - 1)];
     let mut est = [
-        Extreme::new(&mut x_max[..n], l[(n - 1, n - 1)], true),
-        Extreme::new(&mut x_min[..n], l[(n - 1, n - 1)], false),
+        Extreme::new(x_max, g0, true),
+        Extreme::new(x_min, g0, false),
     ];
     for k in (0..n - 1).rev() {
-        let gamma = l[(k, k)];
+        let gamma = scale * l[(k, k)];
         let w = &l.col(k).as_slice()[k + 1..];
         let [e_max, e_min] = &mut est;
         let (a_max, a_min) = dot2(w, &e_max.x[k + 1..], &e_min.x[k + 1..]);
-        e_max.grow(k, a_max, gamma);
-        e_min.grow(k, a_min, gamma);
+        e_max.grow(k, scale * a_max, gamma);
+        e_min.grow(k, scale * a_min, gamma);
     }
-    let (s_max, s_min) = (est[0].sigma, est[1].sigma);
-    if s_min > 0.0 {
-        s_max / s_min
+    let (s2_max, s2_min) = (est[0].sigma2, est[1].sigma2);
+    // A square out of range: overflowed (then it stays non-finite), or σ_max² underflowed
+    // below where σ_min² still has room.
+    if !(s2_max.is_finite() && s2_min.is_finite() && s2_max >= 1e-250) {
+        return None;
+    }
+    Some(if s2_min > 0.0 {
+        (s2_max / s2_min).sqrt()
     } else {
         f64::INFINITY
-    }
+    })
 }
 
-/// One end of the spectrum in [`triangular_condition_ice`]: the estimate `σ̃` and its unit
-/// vector `μ·x̃` over the entries `k..n` grown so far.
+/// One end of the spectrum in [`triangular_condition_ice`]: the squared estimate `σ̃²` and
+/// its unit vector `μ·x̃` over the entries `k..n` grown so far.
 struct Extreme<'a> {
     x: &'a mut [f64],
     mu: f64,
-    sigma: f64,
+    sigma2: f64,
     largest: bool,
 }
 
@@ -164,16 +194,17 @@ impl<'a> Extreme<'a> {
         Self {
             x,
             mu: 1.0,
-            sigma: gamma.abs(),
+            sigma2: gamma * gamma,
             largest,
         }
     }
 
-    /// Grows the vector by entry `k` given `α = xᵀw` (computed on `x̃`, so times `μ`).
-    #[inline]
+    /// Grows the vector by entry `k` given `α = xᵀw` computed on `x̃` (so still to be
+    /// multiplied by `μ`).
+    #[inline(always)]
     fn grow(&mut self, k: usize, alpha_tilde: f64, gamma: f64) {
-        let (c, s, sigma) = ice_extreme(self.sigma, self.mu * alpha_tilde, gamma, self.largest);
-        self.sigma = sigma;
+        let (c, s, sigma2) = ice_extreme(self.sigma2, self.mu * alpha_tilde, gamma, self.largest);
+        self.sigma2 = sigma2;
         let mu = self.mu * s;
         if mu.abs() < 1e-150 {
             // The old part has all but vanished (s ≈ 0): fold μ into x̃ before it
@@ -217,21 +248,16 @@ fn dot2(w: &[f64], a: &[f64], b: &[f64]) -> (f64, f64) {
 }
 
 /// One ICE step: the unit `(c, s)` that maximises (`largest`) or minimises
-/// `(cγ + sα)² + s²σ²` and the square root of that extreme, from the 2 × 2 form
-/// `[[γ², αγ], [αγ, α² + σ²]]` scaled by its largest entry's root against overflow.
-/// The smaller eigenvalue comes as `det / λ_max = γ²σ² / λ_max`, free of the cancellation
-/// of `(tr − √disc) / 2`, and each eigenvector from the difference that does not cancel.
-#[inline]
-fn ice_extreme(sigma: f64, alpha: f64, gamma: f64, largest: bool) -> (f64, f64, f64) {
-    let t = sigma.abs().max(alpha.abs()).max(gamma.abs());
-    if t == 0.0 {
-        return (0.0, 1.0, 0.0);
-    }
-    let inv_t = 1.0 / t;
-    let (sg, al, ga) = (sigma * inv_t, alpha * inv_t, gamma * inv_t);
-    let a = ga * ga;
-    let d = al * al + sg * sg;
-    let b = al * ga;
+/// `(cγ + sα)² + s²σ²` and that extreme, the larger or smaller eigenvalue of the 2 × 2 form
+/// `[[γ², αγ], [αγ, α² + σ²]]`, given `σ²`. The smaller eigenvalue comes as
+/// `det / λ_max = γ²σ² / λ_max`, free of the cancellation of `(tr − √disc) / 2`, and each
+/// eigenvector from the difference that does not cancel. Out-of-range squares show as a
+/// non-finite or vanishing `σ²` at the end of the pass (see [`ice_pass`]).
+#[inline(always)]
+fn ice_extreme(sigma2: f64, alpha: f64, gamma: f64, largest: bool) -> (f64, f64, f64) {
+    let a = gamma * gamma;
+    let d = alpha * alpha + sigma2;
+    let b = alpha * gamma;
     let half = 0.5 * (a - d);
     let root = (half * half + b * b).sqrt();
     let l_max = 0.5 * (a + d) + root;
@@ -242,25 +268,25 @@ fn ice_extreme(sigma: f64, alpha: f64, gamma: f64, largest: bool) -> (f64, f64, 
     } else {
         (b, root - half)
     };
-    // Both entries are at most 2 after the scaling by t: no overflow without `hypot`.
     let norm2 = c * c + s * s;
-    if norm2 > 0.0 {
+    if norm2 > 0.0 && norm2.is_finite() {
         let inv = 1.0 / norm2.sqrt();
         c *= inv;
         s *= inv;
     } else {
-        // a = d and b = 0: every direction is an eigenvector.
+        // a = d and b = 0 (every direction is an eigenvector), or out of range (the pass
+        // is repeated scaled).
         (c, s) = (1.0, 0.0);
     }
     if largest {
-        (c, s, t * l_max.sqrt())
+        (c, s, l_max)
     } else {
         let l_min = if l_max > 0.0 {
-            (a * sg * sg) / l_max
+            (a * sigma2) / l_max
         } else {
             0.0
         };
-        (-s, c, t * l_min.sqrt())
+        (-s, c, l_min)
     }
 }
 
@@ -319,6 +345,21 @@ mod tests {
         let l = Mat::<f64>::from_fn(5, 5, |i, j| if i == j { d[i] } else { 0.0 });
         let est = triangular_condition_ice(l.as_ref(), &mut xa, &mut xb);
         assert!((est - 7e3).abs() <= 1e-9 * 7e3, "{est}");
+        // Scale invariant across the range of f64: the pass on huge or tiny entries is
+        // repeated on L / max|L|.
+        let x = Mat::<f64>::from_fn(12, 15, |i, j| {
+            ((i * 7 + j * 3) % 11) as f64 - 5.0 + (i == j) as u8 as f64
+        });
+        let lr = factor_of_gram(&x);
+        let base = triangular_condition_ice(lr.as_ref(), &mut xa, &mut xb);
+        for scale in [1e200, 1e-200, 1e300, 1e-300] {
+            let ls = Mat::<f64>::from_fn(12, 12, |i, j| scale * lr[(i, j)]);
+            let e = triangular_condition_ice(ls.as_ref(), &mut xa, &mut xb);
+            assert!(
+                (e - base).abs() <= 1e-12 * base,
+                "scale {scale:e}: {e} vs {base}"
+            );
+        }
         // Singular: infinite.
         let mut ls = l.clone();
         ls[(2, 2)] = 0.0;
