@@ -161,9 +161,11 @@ fn ice_pass(
         let gamma = scale * l[(k, k)];
         let w = &l.col(k).as_slice()[k + 1..];
         let [e_max, e_min] = &mut est;
-        let (a_max, a_min) = dot2(w, &e_max.x[k + 1..], &e_min.x[k + 1..]);
-        e_max.grow(k, scale * a_max, gamma);
-        e_min.grow(k, scale * a_min, gamma);
+        // The entries before the newest were all known a step earlier, so their sum runs
+        // ahead while the previous step finishes; only the newest product waits for it.
+        let (o_max, o_min) = dot2(&w[1..], &e_max.x[k + 2..], &e_min.x[k + 2..]);
+        e_max.grow(k, scale * o_max, scale * w[0], gamma);
+        e_min.grow(k, scale * o_min, scale * w[0], gamma);
     }
     let (s2_max, s2_min) = (est[0].sigma2, est[1].sigma2);
     // A square out of range: overflowed (then it stays non-finite), or σ_max² underflowed
@@ -183,6 +185,8 @@ fn ice_pass(
 struct Extreme<'a> {
     x: &'a mut [f64],
     mu: f64,
+    /// The newest entry of the unit vector, `μ·x̃` at the last grown index.
+    newest: f64,
     sigma2: f64,
     largest: bool,
 }
@@ -194,17 +198,20 @@ impl<'a> Extreme<'a> {
         Self {
             x,
             mu: 1.0,
+            newest: 1.0,
             sigma2: gamma * gamma,
             largest,
         }
     }
 
-    /// Grows the vector by entry `k` given `α = xᵀw` computed on `x̃` (so still to be
-    /// multiplied by `μ`).
+    /// Grows the vector by entry `k`, given `w = L[k+1.., k]` as its first entry `w₀` and
+    /// the sum of the rest against `x̃` (so still to be multiplied by `μ`): `α = xᵀw`.
     #[inline(always)]
-    fn grow(&mut self, k: usize, alpha_tilde: f64, gamma: f64) {
-        let (c, s, sigma2) = ice_extreme(self.sigma2, self.mu * alpha_tilde, gamma, self.largest);
+    fn grow(&mut self, k: usize, older_tilde: f64, w0: f64, gamma: f64) {
+        let alpha = self.mu * older_tilde + w0 * self.newest;
+        let (c, s, sigma2) = ice_extreme(self.sigma2, alpha, gamma, self.largest);
         self.sigma2 = sigma2;
+        self.newest = c;
         let mu = self.mu * s;
         if mu.abs() < 1e-150 {
             // The old part has all but vanished (s ≈ 0): fold μ into x̃ before it
@@ -218,6 +225,7 @@ impl<'a> Extreme<'a> {
             self.x[k] = c;
             self.mu = 1.0;
         } else {
+            // Off the critical path: the next step uses `newest`, later ones `x̃`.
             self.x[k] = c / mu;
             self.mu = mu;
         }

@@ -11,7 +11,7 @@
 //! `O(n_c·n_ext·N)` flops instead of `O(n_ext²·N)`.
 
 use faer::linalg::matmul::matmul;
-use faer::reborrow::ReborrowMut;
+use faer::reborrow::{Reborrow, ReborrowMut};
 use faer::{Accum, MatMut, MatRef, Par};
 
 /// The `n_ext × N` extended regressor `Xᵀ` of one experiment as a view of its samples.
@@ -21,9 +21,15 @@ pub(crate) fn xt_view(z_segment: &[f64], nc: usize, p: usize) -> MatRef<'_, f64>
     MatRef::from_column_major_slice_with_stride(z_segment, nc * (p + 1), windows, nc)
 }
 
-/// Writes one piece's Gram matrix into `gram` (`n_ext × n_ext` column-major, both
-/// triangles; every entry is overwritten) and adds its window sums `Σ_k x(k)` to `sums`.
-/// `base` is scratch of size `n_ext × n_c`.
+/// Writes one piece's Gram matrix into `gram` (`n_ext × n_ext` column-major) and adds its
+/// window sums `Σ_k x(k)` to `sums`. `base` is scratch of size `n_ext × n_c`.
+///
+/// Only the entries on or above the block diagonal are written (block of the row ≤ block of
+/// the column); the others keep whatever `gram` held. That is every entry the normal
+/// equations read: the regressors run newest block first, so the lower triangle of the
+/// regressor Gram, all that the Cholesky factorisation reads, comes from this part, and the
+/// targets (newest block) have full columns. Filling the rest by symmetry cost a strided
+/// pass of ~4 µs at the report size.
 pub(crate) fn accumulate(
     z_segment: &[f64],
     nc: usize,
@@ -61,35 +67,33 @@ pub(crate) fn accumulate(
     // window after the last one z[W·n_c + i]: the samples entering and leaving.
     let head = &z_segment[..last];
     let tail = &z_segment[windows * nc..windows * nc + last];
-    // Column by column from the newest: the newest block row comes from `base` (by
-    // symmetry), every other entry on or below the block diagonal from the entry one slot
-    // newer, G[i, j] = G[i + n_c, j + n_c] + z_i z_j − t_i t_j (the sample entering at the
-    // head minus the one leaving at the tail), a contiguous loop over the column.
+    // Column by column from the newest: the newest block's columns are `base`'s, every
+    // other entry on or above the block diagonal follows from the entry one slot newer,
+    // G[i, j] = G[i + n_c, j + n_c] + z_i z_j − t_i t_j (the sample entering at the head
+    // minus the one leaving at the tail), a contiguous loop over the column.
     for j in (0..n_ext).rev() {
         let (left, right) = gram.split_at_mut((j + 1) * n_ext);
         let col = &mut left[j * n_ext..];
-        for c1 in 0..nc {
-            col[last + c1] = base[(j, c1)];
+        if j >= last {
+            col.copy_from_slice(
+                base.rb()
+                    .col(j - last)
+                    .try_as_col_major()
+                    .expect("faer allocates contiguous columns")
+                    .as_slice(),
+            );
+            continue;
         }
-        let lo = (j / nc) * nc;
-        if lo < last {
-            let newer = &right[(nc - 1) * n_ext..nc * n_ext];
-            let (hj, tj) = (head[j], tail[j]);
-            for (((g, &src), &hi), &ti) in col[lo..last]
-                .iter_mut()
-                .zip(&newer[lo + nc..])
-                .zip(&head[lo..last])
-                .zip(&tail[lo..last])
-            {
-                *g = src + (hi * hj - ti * tj);
-            }
-        }
-    }
-    // The blocks above the block diagonal by symmetry.
-    for j in nc..n_ext {
-        let lo = (j / nc) * nc;
-        for i in 0..lo {
-            gram[j * n_ext + i] = gram[i * n_ext + j];
+        let hi = (j / nc + 1) * nc;
+        let newer = &right[(nc - 1) * n_ext..nc * n_ext];
+        let (hj, tj) = (head[j], tail[j]);
+        for (((g, &src), &h), &t) in col[..hi]
+            .iter_mut()
+            .zip(&newer[nc..])
+            .zip(&head[..hi])
+            .zip(&tail[..hi])
+        {
+            *g = src + (h * hj - t * tj);
         }
     }
     // Window sums Σ_{k'} z_c(k'+b) from one running sum per channel, seeded by a single
@@ -105,6 +109,55 @@ pub(crate) fn accumulate(
             sums[b * nc + c] += s;
             if b > 0 {
                 s += z(b - 1, c) - z(windows + b - 1, c);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::Mat;
+
+    /// The recurrence against the explicit `X Xᵀ` of the strided view, on every entry it
+    /// writes, and the window sums against direct sums.
+    #[test]
+    fn recurrence_equals_the_explicit_gram_on_and_above_the_block_diagonal() {
+        for (nc, p, len) in [(1, 1, 5), (3, 2, 40), (12, 8, 400), (5, 4, 33)] {
+            let z: Vec<f64> = (0..nc * len)
+                .map(|i| ((i * 7919 + 13) % 1009) as f64 / 1009.0 - 0.5)
+                .collect();
+            let n_ext = nc * (p + 1);
+            let mut gram = vec![f64::NAN; n_ext * n_ext];
+            let mut base = Mat::<f64>::zeros(n_ext, nc);
+            let mut sums = vec![0.0; n_ext];
+            accumulate(&z, nc, p, &mut gram, base.as_mut(), &mut sums);
+            let xt = xt_view(&z, nc, p);
+            let explicit = &xt * xt.transpose();
+            for j in 0..n_ext {
+                for i in 0..n_ext {
+                    let g = gram[j * n_ext + i];
+                    if i / nc <= j / nc {
+                        let e = explicit[(i, j)];
+                        assert!(
+                            (g - e).abs() <= 1e-12 * (1.0 + e.abs()),
+                            "nc {nc} p {p}: G[{i},{j}] = {g} vs {e}"
+                        );
+                    } else {
+                        assert!(
+                            g.is_nan(),
+                            "G[{i},{j}] below the block diagonal was written"
+                        );
+                    }
+                }
+                let direct: f64 = xt.row(j).iter().sum();
+                assert!((sums[j] - direct).abs() <= 1e-12 * (1.0 + direct.abs()));
+            }
+            // The diagonal blocks are exactly symmetric.
+            for j in 0..n_ext {
+                for i in (j / nc) * nc..(j / nc + 1) * nc {
+                    assert_eq!(gram[j * n_ext + i].to_bits(), gram[i * n_ext + j].to_bits());
+                }
             }
         }
     }

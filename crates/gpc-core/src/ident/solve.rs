@@ -58,7 +58,10 @@ pub(crate) fn solve(
 /// Centred Gram data shared by the batch and streaming solvers.
 pub(crate) struct NormalEquations {
     /// `n_V × n_V` regressor Gram (centred if mean removal), without ridge, column-major in
-    /// a buffer from [`scratch::take`] (every entry written).
+    /// a buffer from [`scratch::take`]. Its lower triangle is always valid; the strict
+    /// upper triangle is only where the extended Gram has it (the streaming accumulator's
+    /// full one), not from [`gram::accumulate`], which writes only what the lower triangle
+    /// and the targets need.
     pub a: Vec<f64>,
     /// `n_V × m` regressor–target cross products.
     pub b: Mat<f64>,
@@ -392,14 +395,14 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
             }
             rss[a] = (rr + 2.0 * gd + dgd).max(0.0);
         }
-        let step = delta.norm_l2();
+        let step = frobenius(delta.as_ref());
         theta += &delta;
         // Refinement must contract; if it does not, the Gram is too ill-conditioned.
         if step > 0.5 * last_step {
             return None;
         }
         last_step = step;
-        if step <= 4.0 * f64::EPSILON * theta.norm_l2() {
+        if step <= 4.0 * f64::EPSILON * frobenius(theta.as_ref()) {
             break;
         }
     }
@@ -416,6 +419,24 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
         windows,
         weight: w,
     })
+}
+
+/// Frobenius norm as a plain sum of squares, with faer's scaled norm only if that leaves
+/// the range of `f64`: faer's `norm_l2` guards every entry against overflow and took
+/// ~2 µs per call on the report-size coefficients, where the sum takes 0.1 µs.
+fn frobenius(a: MatRef<'_, f64>) -> f64 {
+    let mut acc = [0.0; 4];
+    for j in 0..a.ncols() {
+        for (i, v) in a.col(j).iter().enumerate() {
+            acc[i % 4] += v * v;
+        }
+    }
+    let s = ((acc[0] + acc[1]) + (acc[2] + acc[3])).sqrt();
+    if s.is_finite() && s > 1e-150 {
+        s
+    } else {
+        a.norm_l2()
+    }
 }
 
 /// `c = ȳ − θᵀ φ̄` per output.

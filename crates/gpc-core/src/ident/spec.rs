@@ -356,3 +356,38 @@ impl Layout {
         !(y0..y0 + self.m).contains(&c)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `gram::accumulate` writes only the extended Gram's entries on or above the block
+    /// diagonal; the regressor Gram's lower triangle comes from there only if a later
+    /// regressor is never in a newer block, nor earlier in the same block.
+    #[test]
+    fn regressors_run_newest_block_first() {
+        for (direct_u, direct_d, rd, bilinear) in [
+            (true, true, 2, vec![]),
+            (false, true, 2, vec![0]),
+            (true, false, 1, vec![1, 0]),
+            (false, false, 0, vec![]),
+        ] {
+            let spec = ArxSpec::new(3, 2, 2)
+                .disturbances(rd)
+                .direct_control(direct_u)
+                .direct_disturbance(direct_d)
+                .bilinear(bilinear);
+            let layout = Layout::new(&spec);
+            let block = |e: usize| e / layout.nc;
+            for w in layout.regressors.windows(2) {
+                let (a, b) = (w[0], w[1]);
+                assert!(
+                    block(b) < block(a) || (block(b) == block(a) && b > a),
+                    "{:?}",
+                    layout.regressors
+                );
+            }
+            assert!(layout.targets.iter().all(|&t| block(t) == layout.p));
+        }
+    }
+}
