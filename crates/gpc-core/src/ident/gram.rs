@@ -133,7 +133,7 @@ mod tests {
             let mut sums = vec![0.0; n_ext];
             accumulate(&z, nc, p, &mut gram, base.as_mut(), &mut sums);
             let xt = xt_view(&z, nc, p);
-            let explicit = &xt * xt.transpose();
+            let explicit = xt * xt.transpose();
             for j in 0..n_ext {
                 for i in 0..n_ext {
                     let g = gram[j * n_ext + i];
