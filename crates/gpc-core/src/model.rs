@@ -17,7 +17,9 @@ pub struct FitReport {
     /// Numerical rank of `V` found by the solver (`n_V` when full rank).
     pub rank: usize,
     /// Estimated 2-norm condition number of the internally scaled `V` (of its rank-`r` part
-    /// when rank-deficient), from a 1-norm estimate.
+    /// when rank-deficient): on the Gram path by incremental condition estimation on the
+    /// Cholesky factor (a lower bound, close to it), on the QR paths from a 1-norm estimate
+    /// of the triangular factor.
     pub condition_estimate: f64,
     /// The solver that produced the coefficients.
     pub solver: SolverUsed,
