@@ -1,6 +1,7 @@
-//! Small dense helpers that faer does not provide: 1-norms, the Hager–Higham estimate of
-//! `‖A⁻¹‖₁` from solves with `A` and `Aᵀ` (LAPACK `dlacon`, Higham 1988), and incremental
-//! condition estimation of a triangular factor (Bischof 1990).
+//! Small dense helpers that faer does not provide: 1-norms, a Frobenius norm without
+//! per-entry overflow guards, the Hager–Higham estimate of `‖A⁻¹‖₁` from solves with `A`
+//! and `Aᵀ` (LAPACK `dlacon`, Higham 1988), and incremental condition estimation of a
+//! triangular factor (Bischof 1990).
 
 use faer::{Mat, MatMut, MatRef};
 
@@ -11,6 +12,24 @@ pub(crate) fn norm1(a: MatRef<'_, f64>) -> f64 {
     (0..a.ncols())
         .map(|j| a.col(j).norm_l1())
         .fold(0.0, f64::max)
+}
+
+/// Frobenius norm as a plain sum of squares, with faer's scaled norm only if that leaves
+/// the range of `f64`: faer's `norm_l2` guards every entry against overflow and took
+/// ~2 µs per call on the report-size coefficients of a fit, where the sum takes 0.1 µs.
+pub(crate) fn frobenius(a: MatRef<'_, f64>) -> f64 {
+    let mut acc = [0.0; 4];
+    for j in 0..a.ncols() {
+        for (i, v) in a.col(j).iter().enumerate() {
+            acc[i % 4] += v * v;
+        }
+    }
+    let s = ((acc[0] + acc[1]) + (acc[2] + acc[3])).sqrt();
+    if s.is_finite() && s > 1e-150 {
+        s
+    } else {
+        a.norm_l2()
+    }
 }
 
 /// Estimates `‖A⁻¹‖₁` for an `n × n` matrix given in-place solvers `x ← A⁻¹x` and
@@ -109,9 +128,9 @@ fn inv_norm1_estimate_from(
 /// exceeds the true condition number (up to rounding) and is, like every estimator, a
 /// lower bound that is in practice within a small factor of it.
 ///
-/// It costs four passes of `n²/2` over contiguous columns and no solves: for the
-/// report-size Gram that is ~2 µs against ~14 µs for the Hager–Higham estimate, whose
-/// solves are dominated by their call overhead at this size. `x_max` and `x_min` are
+/// It costs one pass of two dot products over `L`'s contiguous columns and no solves: for
+/// the report-size Gram ~6 µs against ~14 µs for the Hager–Higham estimate, whose solves
+/// are dominated by their call overhead at this size. `x_max` and `x_min` are
 /// scratch of length `n`; the result is `∞` for a singular factor.
 pub(crate) fn triangular_condition_ice(
     l: MatRef<'_, f64>,
@@ -164,8 +183,9 @@ fn ice_pass(
         // The entries before the newest were all known a step earlier, so their sum runs
         // ahead while the previous step finishes; only the newest product waits for it.
         let (o_max, o_min) = dot2(&w[1..], &e_max.x[k + 2..], &e_min.x[k + 2..]);
-        e_max.grow(k, scale * o_max, scale * w[0], gamma);
-        e_min.grow(k, scale * o_min, scale * w[0], gamma);
+        let w0 = scale * w[0];
+        e_max.grow(k, scale * o_max, w0, gamma);
+        e_min.grow(k, scale * o_min, w0, gamma);
     }
     let (s2_max, s2_min) = (est[0].sigma2, est[1].sigma2);
     // A square out of range: overflowed (then it stays non-finite), or σ_max² underflowed

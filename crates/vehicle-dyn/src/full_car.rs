@@ -533,10 +533,6 @@ mod tests {
             FullCar::new(&p, integ).unwrap(),
             FullCar::new(&p, integ).unwrap(),
         );
-        let travel = [
-            p.front.suspension.travel_rebound_m,
-            p.front.suspension.travel_compression_m,
-        ];
         let (mut airborne, mut on_stop) = (0, 0);
         for k in 0..steps {
             let u = [0.0; 4];
@@ -552,8 +548,11 @@ mod tests {
                     assert_eq!(a.to_bits(), b.to_bits(), "step {k}: {q:?}");
                 }
                 airborne += usize::from(fast.quantity(qa).unwrap() == 0.0);
-                let s = fast.quantity(Quantity::Stroke(i)).unwrap();
-                on_stop += usize::from(s > travel[0].min(travel[1]) || s < -travel[1]);
+                let (s, c) = (
+                    fast.quantity(Quantity::Stroke(i)).unwrap(),
+                    &fast.corners[i],
+                );
+                on_stop += usize::from(s > c.travel_rebound_m || s < -c.travel_compression_m);
             }
         }
         (airborne, on_stop)

@@ -7,7 +7,7 @@ use super::residual::residual as window_residual;
 use super::scratch;
 use super::spec::{ArxSpec, Layout, LstsqMethod, SolverUsed};
 use crate::error::{Channel, IdentificationError};
-use crate::linalg::{inv_norm1_estimate, norm1, triangular_condition_ice};
+use crate::linalg::{frobenius, inv_norm1_estimate, norm1, triangular_condition_ice};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::cholesky_in_place;
 use faer::linalg::householder::{
@@ -419,24 +419,6 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
         windows,
         weight: w,
     })
-}
-
-/// Frobenius norm as a plain sum of squares, with faer's scaled norm only if that leaves
-/// the range of `f64`: faer's `norm_l2` guards every entry against overflow and took
-/// ~2 µs per call on the report-size coefficients, where the sum takes 0.1 µs.
-fn frobenius(a: MatRef<'_, f64>) -> f64 {
-    let mut acc = [0.0; 4];
-    for j in 0..a.ncols() {
-        for (i, v) in a.col(j).iter().enumerate() {
-            acc[i % 4] += v * v;
-        }
-    }
-    let s = ((acc[0] + acc[1]) + (acc[2] + acc[3])).sqrt();
-    if s.is_finite() && s > 1e-150 {
-        s
-    } else {
-        a.norm_l2()
-    }
 }
 
 /// `c = ȳ − θᵀ φ̄` per output.
