@@ -9,6 +9,7 @@ mod error;
 pub mod ident;
 mod linalg;
 mod model;
+mod spd;
 
 pub use error::{Channel, ControlError, DataArray, IdentificationError};
 pub use ident::{ArxAccumulator, ArxSpec, Experiment, LstsqMethod, SolverUsed, identify};

@@ -318,6 +318,14 @@ fn ice_extreme(sigma2: f64, alpha: f64, gamma: f64, largest: bool) -> (f64, f64,
     }
 }
 
+/// Deterministic values in [−0.5, 0.5) without a random number generator, for tests.
+#[cfg(test)]
+pub(crate) fn test_values(len: usize, salt: usize) -> Vec<f64> {
+    (0..len)
+        .map(|i| (((i + 1) * 7919 + salt * 104_729) % 1000) as f64 / 1000.0 - 0.5)
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

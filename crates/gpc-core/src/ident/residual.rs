@@ -166,12 +166,7 @@ mod tests {
     use faer::linalg::matmul::matmul;
     use faer::{Accum, Mat, MatRef, Par};
 
-    /// Deterministic values in [−0.5, 0.5) without a random number generator.
-    fn values(len: usize, salt: usize) -> Vec<f64> {
-        (0..len)
-            .map(|i| (((i + 1) * 7919 + salt * 104_729) % 1000) as f64 / 1000.0 - 0.5)
-            .collect()
-    }
+    use crate::linalg::test_values as values;
 
     /// The residual against faer's GEMM on the strided view of the same samples, over
     /// shapes that exercise every block and tail: `n_ext` below, at and between multiples

@@ -8,8 +8,8 @@ use super::scratch;
 use super::spec::{ArxSpec, Layout, LstsqMethod, SolverUsed};
 use crate::error::{Channel, IdentificationError};
 use crate::linalg::{frobenius, inv_norm1_estimate, norm1, triangular_condition_ice};
+use crate::spd;
 use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::linalg::cholesky::llt::factor::cholesky_in_place;
 use faer::linalg::householder::{
     apply_block_householder_sequence_transpose_on_the_left_in_place_scratch,
     apply_block_householder_sequence_transpose_on_the_left_in_place_with_conj,
@@ -19,7 +19,7 @@ use faer::linalg::solvers::SolveLstsqCore;
 use faer::linalg::triangular_solve::{
     solve_lower_triangular_in_place, solve_upper_triangular_in_place,
 };
-use faer::reborrow::ReborrowMut;
+use faer::reborrow::{Reborrow, ReborrowMut};
 use faer::{Accum, Conj, Mat, MatMut, MatRef, Par};
 use rayon::prelude::*;
 
@@ -146,47 +146,35 @@ pub(crate) fn normal_equations(
     }
 }
 
-/// Cholesky factor of `a + shift·I` (lower triangle), or `None` if not positive definite.
-pub(crate) fn cholesky(a: MatRef<'_, f64>, shift: f64) -> Option<Mat<f64>> {
-    let mut l = a.to_owned();
-    cholesky_in_place_shifted(l.as_mut(), shift)?;
+/// Cholesky factor of `a + shift·I` (lower triangle, `n × n` column-major, strict upper
+/// triangle zero), or `None` if not positive definite.
+pub(crate) fn cholesky(a: MatRef<'_, f64>, shift: f64) -> Option<Vec<f64>> {
+    let n = a.nrows();
+    let mut l: Vec<f64> = (0..n).flat_map(|j| a.col(j).iter().copied()).collect();
+    spd::cholesky_in_place_shifted(&mut l, n, shift).ok()?;
     Some(l)
 }
 
-/// [`cholesky`] overwriting `l` (holding `a`) with the factor.
-pub(crate) fn cholesky_in_place_shifted(mut l: MatMut<'_, f64>, shift: f64) -> Option<()> {
-    use faer::linalg::cholesky::llt::factor::{LltParams, cholesky_in_place_scratch};
-    let n = l.nrows();
-    for i in 0..n {
-        l[(i, i)] += shift;
+/// Solves `L Lᵀ x = rhs` in place (`l` from [`cholesky`] or
+/// [`spd::cholesky_in_place_shifted`]).
+pub(crate) fn cholesky_solve(l: &[f64], mut rhs: MatMut<'_, f64>) {
+    let (n, k) = (rhs.nrows(), rhs.ncols());
+    // The kernels take contiguous n × k columns; faer may pad its columns.
+    let mut x = scratch::take(n * k);
+    for (j, col) in x.chunks_exact_mut(n.max(1)).enumerate().take(k) {
+        col.iter_mut()
+            .zip(rhs.rb().col(j).iter())
+            .for_each(|(d, s)| *d = *s);
     }
-    // Smaller blocks than faer's defaults (64/128) factor the report-size Gram (n_V ≈ 100)
-    // about 10 % faster and change nothing for large n.
-    let params = LltParams {
-        recursion_threshold: 32,
-        block_size: 32,
-        ..faer::Auto::<f64>::auto()
-    };
-    let mut mem = MemBuffer::new(cholesky_in_place_scratch::<f64>(n, Par::Seq, params.into()));
-    cholesky_in_place(
-        l.rb_mut(),
-        Default::default(),
-        Par::Seq,
-        MemStack::new(&mut mem),
-        params.into(),
-    )
-    .ok()?;
-    // Zero the strict upper triangle so `l` is exactly the factor.
-    for j in 1..n {
-        l.rb_mut().col_mut(j).subrows_mut(0, j).fill(0.0);
+    spd::cholesky_solve_in_place(l, n, &mut x);
+    for (j, col) in x.chunks_exact(n.max(1)).enumerate().take(k) {
+        rhs.rb_mut()
+            .col_mut(j)
+            .iter_mut()
+            .zip(col)
+            .for_each(|(d, s)| *d = *s);
     }
-    Some(())
-}
-
-/// Solves `L Lᵀ x = rhs` in place.
-pub(crate) fn cholesky_solve(l: MatRef<'_, f64>, mut rhs: MatMut<'_, f64>) {
-    solve_lower_triangular_in_place(l, rhs.rb_mut(), Par::Seq);
-    solve_upper_triangular_in_place(l.transpose(), rhs, Par::Seq);
+    scratch::give(x);
 }
 
 /// `cond₂(V)` estimated from the Cholesky factor `L` of `VVᵀ` (plus the ridge shift):
@@ -277,14 +265,13 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
     scratch::give(g);
     let n = layout.regressors.len();
     let shift = spec.ridge * w;
-    cholesky_in_place_shifted(MatMut::from_column_major_slice_mut(&mut l_buf, n, n), shift)?;
-    let l = MatRef::from_column_major_slice(&l_buf, n, n);
-    let condition = factor_condition(l);
+    spd::cholesky_in_place_shifted(&mut l_buf, n, shift).ok()?;
+    let condition = factor_condition(MatRef::from_column_major_slice(&l_buf, n, n));
     if !(condition.is_finite() && condition <= spec.gram_cond_limit) {
         return None;
     }
     let mut rhs = b;
-    cholesky_solve(l, rhs.as_mut());
+    cholesky_solve(&l_buf, rhs.as_mut());
     let mut theta = rhs;
 
     // Iterative refinement against the data itself (corrected semi-normal equations): the
@@ -376,7 +363,7 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
             -(grad_ext[layout.regressors[i] + a * n_ext] + shift * theta[(i, a)])
         });
         let mut delta = neg_grad.clone();
-        cholesky_solve(l, delta.as_mut());
+        cholesky_solve(&l_buf, delta.as_mut());
         // RSS after the step from the residual before it (no cancellation):
         // ‖r + Φδ‖² = ‖r‖² + 2 gᵀδ + δᵀAδ, with Aδ = −(g + shift·θ) − shift·δ from the
         // solve itself, so A is not needed after its factorisation.

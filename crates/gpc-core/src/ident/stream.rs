@@ -5,7 +5,7 @@ use super::solve::{self, Solution, cholesky, cholesky_solve, factor_condition, n
 use super::spec::{ArxSpec, Layout, SolverUsed};
 use crate::error::IdentificationError;
 use crate::model::ArxModel;
-use faer::{Mat, Side};
+use faer::{Mat, MatRef, Side};
 
 /// Relative eigenvalue tolerance of the streaming solver's rank decisions on a Gram
 /// matrix: `100·n·ε`, i.e. singular values of `V` below `√(100·n·ε)·σ_max ≈ 1.5e-6·σ_max`
@@ -260,12 +260,12 @@ impl ArxAccumulator {
         let n = layout.regressors.len();
         let m = layout.m;
         let chol = cholesky(ne.a_ref(), shift).and_then(|l| {
-            let cond = factor_condition(l.as_ref());
+            let cond = factor_condition(MatRef::from_column_major_slice(&l, n, n));
             (cond.is_finite() && cond <= STREAM_COND_LIMIT).then_some((l, cond))
         });
         let (theta, rank, condition, solver) = if let Some((l, cond)) = chol {
             let mut theta = ne.b.clone();
-            cholesky_solve(l.as_ref(), theta.as_mut());
+            cholesky_solve(&l, theta.as_mut());
             (theta, n, cond, SolverUsed::StreamingCholesky)
         } else {
             self.check_excitation(&ne.a_ref().to_owned())?;
