@@ -185,6 +185,21 @@ fn non_finite_values_are_located() {
             .contains("u of experiment 0 at row 3, column 0"),
         "{err}"
     );
+    // Opposite infinities in one column (their sum is NaN, not infinite), and a value in
+    // the last row, past the last full chunk of the eight-way sums.
+    let mut u3 = u.clone();
+    u3[(98, 1)] = f64::NEG_INFINITY;
+    u3[(99, 1)] = f64::INFINITY;
+    let err = identify(
+        &ArxSpec::new(2, 2, 2),
+        &[Experiment::new(u3.as_ref(), y.as_ref())],
+    )
+    .unwrap_err();
+    assert!(
+        err.to_string()
+            .contains("u of experiment 0 at row 98, column 1"),
+        "{err}"
+    );
 }
 
 #[test]

@@ -248,6 +248,41 @@ fn source_columns<'e>(
         .chain((0..layout.m).map(move |a| y.col(a)))
 }
 
+/// `(Σ v, Σ v²)` with eight partial sums each: one running sum is bound by the add
+/// latency (4 cycles a sample).
+fn sum_and_sum_of_squares(v: &[f64]) -> (f64, f64) {
+    let (mut a1, mut a2) = ([0.0; 8], [0.0; 8]);
+    let mut chunks = v.chunks_exact(8);
+    for q in &mut chunks {
+        for i in 0..8 {
+            a1[i] += q[i];
+            a2[i] += q[i] * q[i];
+        }
+    }
+    let (t1, t2) = chunks
+        .remainder()
+        .iter()
+        .fold((0.0, 0.0), |(s1, s2), x| (s1 + x, s2 + x * x));
+    (tree_sum(&a1) + t1, tree_sum(&a2) + t2)
+}
+
+/// `Σ (v − μ)²`, with eight partial sums as in [`sum_and_sum_of_squares`].
+fn centred_sum_of_squares(v: &[f64], mu: f64) -> f64 {
+    let mut acc = [0.0; 8];
+    let mut chunks = v.chunks_exact(8);
+    for q in &mut chunks {
+        for i in 0..8 {
+            acc[i] += (q[i] - mu) * (q[i] - mu);
+        }
+    }
+    let tail: f64 = chunks.remainder().iter().map(|x| (x - mu) * (x - mu)).sum();
+    tree_sum(&acc) + tail
+}
+
+fn tree_sum(a: &[f64; 8]) -> f64 {
+    ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]))
+}
+
 /// Validates the experiments and builds the interleaved, centred, scaled buffer.
 pub(crate) fn prepare(
     spec: &ArxSpec,
@@ -283,38 +318,18 @@ pub(crate) fn prepare(
     let mut sum = vec![0.0; nc];
     let mut sum_sq = vec![0.0; nc];
     for (i, exp) in experiments.iter().enumerate() {
+        // A NaN or infinity anywhere makes a sum non-finite, so the samples themselves are
+        // only inspected (for the error's row and column) when a sum is; a per-sample
+        // test in this loop cost more than the sums.
         let mut finite = true;
         for (c, col) in source_columns(layout, exp).enumerate() {
-            let (mut s1, mut s2) = (0.0, 0.0);
-            match col.try_as_col_major() {
-                Some(c) => {
-                    // Four partial sums: one running sum is bound by the add latency.
-                    let c = c.as_slice();
-                    let (mut a1, mut a2) = ([0.0; 4], [0.0; 4]);
-                    let mut chunks = c.chunks_exact(4);
-                    for q in &mut chunks {
-                        for i in 0..4 {
-                            finite &= q[i].is_finite();
-                            a1[i] += q[i];
-                            a2[i] += q[i] * q[i];
-                        }
-                    }
-                    for &v in chunks.remainder() {
-                        finite &= v.is_finite();
-                        s1 += v;
-                        s2 += v * v;
-                    }
-                    s1 += (a1[0] + a1[1]) + (a1[2] + a1[3]);
-                    s2 += (a2[0] + a2[1]) + (a2[2] + a2[3]);
-                }
-                None => {
-                    for &v in col.iter() {
-                        finite &= v.is_finite();
-                        s1 += v;
-                        s2 += v * v;
-                    }
-                }
-            }
+            let (s1, s2) = match col.try_as_col_major() {
+                Some(c) => sum_and_sum_of_squares(c.as_slice()),
+                None => col
+                    .iter()
+                    .fold((0.0, 0.0), |(s1, s2), v| (s1 + v, s2 + v * v)),
+            };
+            finite &= s1.is_finite() && s2.is_finite();
             sum[c] += s1;
             sum_sq[c] += s2;
         }
@@ -342,7 +357,10 @@ pub(crate) fn prepare(
         for exp in experiments {
             for (c, col) in source_columns(layout, exp).enumerate() {
                 let mu = mean[c];
-                scale[c] += col.iter().map(|v| (v - mu) * (v - mu)).sum::<f64>();
+                scale[c] += match col.try_as_col_major() {
+                    Some(col) => centred_sum_of_squares(col.as_slice(), mu),
+                    None => col.iter().map(|v| (v - mu) * (v - mu)).sum::<f64>(),
+                };
             }
             for k in 0..exp.len() {
                 for (c, v) in couplings(layout, exp, k) {
