@@ -4,6 +4,8 @@
 //! Everything is in SI units as given by the caller; the library never rescales what it
 //! returns. Samples are rows, channels are columns.
 
+#[cfg(target_arch = "x86_64")]
+mod avx512;
 pub mod control;
 mod error;
 pub mod ident;

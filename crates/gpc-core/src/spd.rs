@@ -61,7 +61,7 @@ pub(crate) fn cholesky_in_place_shifted(
         a[i * n + i] += shift;
     }
     #[cfg(target_arch = "x86_64")]
-    if avx512() {
+    if crate::avx512::available() {
         // SAFETY: the processor has AVX-512F (checked at run time) and `a` is n × n.
         unsafe { x86::cholesky(a, n)? };
         zero_strict_upper(a, n);
@@ -85,7 +85,7 @@ pub(crate) fn cholesky_solve_in_place(l: &[f64], n: usize, b: &mut [f64]) {
         "cholesky_solve: right-hand side is not n × k"
     );
     #[cfg(target_arch = "x86_64")]
-    if avx512() {
+    if crate::avx512::available() {
         // SAFETY: AVX-512F is present (checked at run time); the shapes were checked above.
         unsafe {
             x86::solve_lower(l, n, b);
@@ -94,12 +94,6 @@ pub(crate) fn cholesky_solve_in_place(l: &[f64], n: usize, b: &mut [f64]) {
         return;
     }
     faer_solve(l, n, b);
-}
-
-/// Whether the AVX-512 kernels run (the standard library caches the CPUID query).
-#[cfg(target_arch = "x86_64")]
-fn avx512() -> bool {
-    std::arch::is_x86_feature_detected!("avx512f")
 }
 
 fn zero_strict_upper(a: &mut [f64], n: usize) {
@@ -149,25 +143,12 @@ mod x86 {
     //! stores, which touch no memory in their masked-off lanes.
 
     use super::NotPositiveDefinite;
+    use crate::avx512::{NB, lane, mask, sum_lanes};
     use std::arch::x86_64::{
-        __m512d, __mmask8, _mm512_add_pd, _mm512_fmadd_pd, _mm512_fnmadd_pd, _mm512_loadu_pd,
-        _mm512_mask_storeu_pd, _mm512_maskz_div_pd, _mm512_maskz_loadu_pd, _mm512_mul_pd,
-        _mm512_permutexvar_pd, _mm512_set1_epi64, _mm512_set1_pd, _mm512_setzero_pd,
-        _mm512_shuffle_f64x2, _mm512_sub_pd, _mm512_unpackhi_pd, _mm512_unpacklo_pd,
+        __m512d, _mm512_fmadd_pd, _mm512_fnmadd_pd, _mm512_loadu_pd, _mm512_mask_storeu_pd,
+        _mm512_maskz_div_pd, _mm512_maskz_loadu_pd, _mm512_mul_pd, _mm512_set1_pd,
+        _mm512_setzero_pd, _mm512_sub_pd,
     };
-
-    /// Block (panel) width: one AVX-512 register holds 8 rows of a column.
-    const NB: usize = 8;
-
-    /// The mask of the first `rows` (≤ 8) lanes.
-    #[inline(always)]
-    fn mask(rows: usize) -> __mmask8 {
-        if rows >= NB {
-            0xff
-        } else {
-            ((1u16 << rows) - 1) as __mmask8
-        }
-    }
 
     /// Left-looking blocked Cholesky of the lower triangle, in place: block column by
     /// block column, each first receives the rank-`k0` update from all the columns left of
@@ -431,37 +412,6 @@ mod x86 {
         }
         let d = unsafe { _mm512_loadu_pd(d.as_ptr()) };
         _mm512_maskz_div_pd(mask(kb), _mm512_set1_pd(1.0), d)
-    }
-
-    /// Lane `c` of `v` in every lane.
-    #[inline]
-    #[target_feature(enable = "avx512f")]
-    fn lane(v: __m512d, c: usize) -> __m512d {
-        _mm512_permutexvar_pd(_mm512_set1_epi64(c as i64), v)
-    }
-
-    /// The vector of the eight registers' horizontal sums, `[Σ a₀, …, Σ a₇]`: a
-    /// transposing add tree, 14 shuffles for all eight instead of a reduction each.
-    #[inline]
-    #[target_feature(enable = "avx512f")]
-    fn sum_lanes(a: [__m512d; NB]) -> __m512d {
-        // Pairs: [a₀(01), a₁(01), a₀(23), a₁(23), …] per 128-bit group.
-        let pair = |x, y| _mm512_add_pd(_mm512_unpacklo_pd(x, y), _mm512_unpackhi_pd(x, y));
-        let (t01, t23, t45, t67) = (
-            pair(a[0], a[1]),
-            pair(a[2], a[3]),
-            pair(a[4], a[5]),
-            pair(a[6], a[7]),
-        );
-        // Groups 0,2 and 1,3 of both: [a₀(0–3), a₁(0–3), a₀(4–7), a₁(4–7), a₂…, a₃…].
-        let quad = |x, y| {
-            _mm512_add_pd(
-                _mm512_shuffle_f64x2::<0x88>(x, y),
-                _mm512_shuffle_f64x2::<0xdd>(x, y),
-            )
-        };
-        let (u, w) = (quad(t01, t23), quad(t45, t67));
-        quad(u, w)
     }
 }
 

@@ -3,7 +3,7 @@
 
 use super::data::Prepared;
 use super::gram;
-use super::residual::residual as window_residual;
+use super::residual::{gradient as window_gradient, residual as window_residual};
 use super::scratch;
 use super::spec::{ArxSpec, Layout, LstsqMethod, SolverUsed};
 use crate::error::{Channel, IdentificationError};
@@ -332,15 +332,7 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
         // g = Φ r, summed over the pieces in their order.
         let gradient = |piece: &Piece, out: &mut [f64]| {
             let (k0, nw) = (piece.first_window, piece.len - p);
-            let r = MatRef::from_column_major_slice(&rt[k0 * m..(k0 + nw) * m], m, nw);
-            matmul(
-                MatMut::from_column_major_slice_mut(out, n_ext, m),
-                Accum::Replace,
-                gram::xt_view(view(piece), nc, p),
-                r.transpose(),
-                1.0,
-                Par::Seq,
-            );
+            window_gradient(view(piece), nc, n_ext, &rt[k0 * m..(k0 + nw) * m], m, out);
         };
         if pieces.len() > 1 {
             let partial: Vec<Vec<f64>> = pieces
