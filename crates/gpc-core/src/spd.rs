@@ -28,7 +28,8 @@
 //! from 80 to 67 µs.
 //!
 //! Layout: `n × n` column-major with leading dimension `n`; only the lower triangle is
-//! read. The factor overwrites it and the strict upper triangle is zeroed. Right-hand
+//! read. The factor overwrites it; the strict upper triangle is left unspecified (nothing
+//! reads it: zeroing it cost 0.6 µs a fit at the report size). Right-hand
 //! sides are `n × k` column-major.
 
 use faer::dyn_stack::{MemBuffer, MemStack};
@@ -50,7 +51,7 @@ pub(crate) struct NotPositiveDefinite {
 }
 
 /// Overwrites the lower triangle of `a` (`n × n` column-major) with the Cholesky factor of
-/// `a + shift·I` and zeroes the strict upper triangle.
+/// `a + shift·I`; the strict upper triangle is left unspecified.
 pub(crate) fn cholesky_in_place_shifted(
     a: &mut [f64],
     n: usize,
@@ -64,12 +65,9 @@ pub(crate) fn cholesky_in_place_shifted(
     if crate::avx512::available() {
         // SAFETY: the processor has AVX-512F (checked at run time) and `a` is n × n.
         unsafe { x86::cholesky(a, n)? };
-        zero_strict_upper(a, n);
         return Ok(());
     }
-    faer_cholesky(a, n)?;
-    zero_strict_upper(a, n);
-    Ok(())
+    faer_cholesky(a, n)
 }
 
 /// Solves `L Lᵀ x = b` in place for the `k = b.len() / n` columns of `b` (`n × k`
@@ -94,12 +92,6 @@ pub(crate) fn cholesky_solve_in_place(l: &[f64], n: usize, b: &mut [f64]) {
         return;
     }
     faer_solve(l, n, b);
-}
-
-fn zero_strict_upper(a: &mut [f64], n: usize) {
-    for j in 1..n {
-        a[j * n..j * n + j].fill(0.0);
-    }
 }
 
 /// faer's blocked Cholesky, with block sizes for `n` ≈ 100.
@@ -192,7 +184,7 @@ mod x86 {
         // vector accesses start at such an index and are masked to rows < n.
         let at = |i: usize, j: usize| unsafe { p.add(i + j * n) };
         // The diagonal block's rows (and those below it in the same 8-row chunk; the
-        // entries above the diagonal it also computes are zeroed by the caller).
+        // entries above the diagonal it also computes are never read).
         let mut acc = unsafe { updated::<Q, 1>(p, n, k0, k0) };
         for q in 0..Q {
             unsafe { _mm512_mask_storeu_pd(at(k0, k0 + q), mask(n - k0), acc[0][q]) };
@@ -444,9 +436,8 @@ mod tests {
         (&lower * lower.transpose() - a).norm_max() / a.norm_max()
     }
 
-    /// The factor reproduces `A` to rounding, equals faer's factor, has a zero strict upper
-    /// triangle, and never reads the upper triangle it is given (NaN there changes
-    /// nothing).
+    /// The factor reproduces `A` to rounding, equals faer's factor, and never reads the
+    /// upper triangle it is given (NaN there changes nothing in the lower one).
     #[test]
     fn factor_reproduces_the_matrix_and_equals_faers() {
         for (salt, n) in SIZES.into_iter().enumerate() {
@@ -462,17 +453,16 @@ mod tests {
                 err <= 8.0 * f64::EPSILON,
                 "n = {n}: ‖LLᵀ − A‖/‖A‖ = {err:e}"
             );
-            for j in 1..n {
-                assert!(l[j * n..j * n + j].iter().all(|&v| v == 0.0), "n = {n}");
-            }
             let mut lf = a.clone();
             faer_cholesky(&mut lf, n).unwrap();
-            zero_strict_upper(&mut lf, n);
-            let big = l.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-            let diff = l
-                .iter()
-                .zip(&lf)
-                .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
+            let lower = |j: usize| j * n + j..(j + 1) * n;
+            let (mut big, mut diff) = (0.0_f64, 0.0_f64);
+            for j in 0..n {
+                for (x, y) in l[lower(j)].iter().zip(&lf[lower(j)]) {
+                    big = big.max(x.abs());
+                    diff = diff.max((x - y).abs());
+                }
+            }
             assert!(
                 diff <= 16.0 * f64::EPSILON * big,
                 "n = {n}: vs faer {diff:e}"

@@ -147,7 +147,7 @@ pub(crate) fn normal_equations(
 }
 
 /// Cholesky factor of `a + shift·I` (lower triangle, `n × n` column-major, strict upper
-/// triangle zero), or `None` if not positive definite.
+/// triangle unspecified), or `None` if not positive definite.
 pub(crate) fn cholesky(a: MatRef<'_, f64>, shift: f64) -> Option<Vec<f64>> {
     let n = a.nrows();
     let mut l: Vec<f64> = (0..n).flat_map(|j| a.col(j).iter().copied()).collect();
@@ -159,8 +159,9 @@ pub(crate) fn cholesky(a: MatRef<'_, f64>, shift: f64) -> Option<Vec<f64>> {
 /// [`spd::cholesky_in_place_shifted`]).
 pub(crate) fn cholesky_solve(l: &[f64], mut rhs: MatMut<'_, f64>) {
     let (n, k) = (rhs.nrows(), rhs.ncols());
-    // The kernels take contiguous n × k columns; faer may pad its columns.
-    let mut x = scratch::take(n * k);
+    // The kernels take contiguous n × k columns; faer may pad its columns. A plain vector:
+    // a buffer from `scratch` would be one of the large kept ones, cut to n × k.
+    let mut x = vec![0.0; n * k];
     for (j, col) in x.chunks_exact_mut(n.max(1)).enumerate().take(k) {
         col.iter_mut()
             .zip(rhs.rb().col(j).iter())
@@ -174,7 +175,6 @@ pub(crate) fn cholesky_solve(l: &[f64], mut rhs: MatMut<'_, f64>) {
             .zip(col)
             .for_each(|(d, s)| *d = *s);
     }
-    scratch::give(x);
 }
 
 /// `cond₂(V)` estimated from the Cholesky factor `L` of `VVᵀ` (plus the ridge shift):
@@ -324,9 +324,15 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
             }
         }
         if spec.remove_mean {
-            for a in 0..m {
-                let mu = rt.iter().skip(a).step_by(m).sum::<f64>() / w;
-                rt.iter_mut().skip(a).step_by(m).for_each(|v| *v -= mu);
+            // Window by window (rows of m), all outputs at once: a strided pass per output
+            // is bound by its single running sum.
+            let mut mu = vec![0.0; m];
+            for row in rt.chunks_exact(m) {
+                mu.iter_mut().zip(row).for_each(|(s, v)| *s += v);
+            }
+            mu.iter_mut().for_each(|s| *s /= w);
+            for row in rt.chunks_exact_mut(m) {
+                row.iter_mut().zip(&mu).for_each(|(v, s)| *v -= s);
             }
         }
         // g = Φ r, summed over the pieces in their order.
@@ -359,8 +365,12 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
         // RSS after the step from the residual before it (no cancellation):
         // ‖r + Φδ‖² = ‖r‖² + 2 gᵀδ + δᵀAδ, with Aδ = −(g + shift·θ) − shift·δ from the
         // solve itself, so A is not needed after its factorisation.
+        let mut rr = vec![0.0; m];
+        for row in rt.chunks_exact(m) {
+            rr.iter_mut().zip(row).for_each(|(s, v)| *s += v * v);
+        }
         for a in 0..m {
-            let rr: f64 = rt.iter().skip(a).step_by(m).map(|v| v * v).sum();
+            let rr = rr[a];
             let g = &grad_ext[a * n_ext..(a + 1) * n_ext];
             let (mut gd, mut dgd) = (0.0, 0.0);
             for ((&e, d), ng) in layout
