@@ -4,7 +4,7 @@ use crate::Experiment;
 use crate::error::IdentificationError;
 use crate::ident::data::check_experiment;
 use crate::ident::spec::SolverUsed;
-use faer::{Mat, MatRef};
+use faer::{Mat, MatMut, MatRef};
 use serde::{Deserialize, Serialize};
 
 /// How well an identified model fits its own data.
@@ -89,14 +89,84 @@ pub struct ArxCoefficients {
 /// `w = u ⊗ y_c`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ArxModel {
-    pub(crate) alpha: Vec<Mat<f64>>,
-    pub(crate) beta: Vec<Mat<f64>>,
-    pub(crate) gamma: Vec<Mat<f64>>,
-    pub(crate) eta: Vec<Mat<f64>>,
+    pub(crate) alpha: LagBlocks,
+    pub(crate) beta: LagBlocks,
+    pub(crate) gamma: LagBlocks,
+    pub(crate) eta: LagBlocks,
     pub(crate) coupling: Vec<usize>,
     pub(crate) offset: Vec<f64>,
     pub(crate) fit: Option<FitReport>,
     pub(crate) metadata: ModelMetadata,
+}
+
+/// One coefficient family (`α`, `β`, `γ` or `η`): its per-lag `rows × width` blocks side
+/// by side in one matrix, block `i` in columns `i·width .. (i + 1)·width`. One allocation
+/// per family instead of one per lag: a report-size fit builds 26 blocks, and their
+/// aligned allocations and frees were 2–3 µs of it.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct LagBlocks {
+    all: Mat<f64>,
+    width: usize,
+    lags: usize,
+}
+
+impl LagBlocks {
+    /// `lags` zero blocks of `rows × width`.
+    pub(crate) fn zeros(rows: usize, width: usize, lags: usize) -> Self {
+        Self {
+            all: Mat::zeros(rows, width * lags),
+            width,
+            lags,
+        }
+    }
+
+    /// The blocks of `mats`, all `rows × width` (checked by the caller).
+    fn from_blocks(mats: &[Mat<f64>], rows: usize, width: usize) -> Self {
+        let mut out = Self::zeros(rows, width, mats.len());
+        for (i, m) in mats.iter().enumerate() {
+            out.block_mut(i).copy_from(m);
+        }
+        out
+    }
+
+    /// Number of lags (blocks); 0 for an absent family.
+    pub(crate) fn len(&self) -> usize {
+        self.lags
+    }
+
+    /// Whether the family is absent (no blocks).
+    pub(crate) fn is_empty(&self) -> bool {
+        self.lags == 0
+    }
+
+    /// Columns of each block.
+    pub(crate) fn width(&self) -> usize {
+        self.width
+    }
+
+    /// Block `i`, if there is one.
+    pub(crate) fn get(&self, i: usize) -> Option<MatRef<'_, f64>> {
+        (i < self.lags).then(|| self.all.as_ref().subcols(i * self.width, self.width))
+    }
+
+    /// Block `i`.
+    ///
+    /// # Panics
+    /// If `i ≥ len()`.
+    pub(crate) fn block(&self, i: usize) -> MatRef<'_, f64> {
+        self.get(i).expect("lag block index in range")
+    }
+
+    /// Block `i`, writable.
+    pub(crate) fn block_mut(&mut self, i: usize) -> MatMut<'_, f64> {
+        assert!(i < self.lags, "lag block index in range");
+        self.all.as_mut().subcols_mut(i * self.width, self.width)
+    }
+
+    /// The blocks in lag order.
+    pub(crate) fn iter(&self) -> impl Iterator<Item = MatRef<'_, f64>> {
+        (0..self.lags).map(|i| self.block(i))
+    }
 }
 
 fn coef_error(reason: String) -> IdentificationError {
@@ -192,10 +262,10 @@ impl ArxModel {
             return Err(coef_error(format!("offset must hold {m} finite values")));
         }
         Ok(Self {
-            alpha: c.alpha,
-            beta: c.beta,
-            gamma: c.gamma,
-            eta: c.eta,
+            alpha: LagBlocks::from_blocks(&c.alpha, m, m),
+            beta: LagBlocks::from_blocks(&c.beta, m, rc),
+            gamma: LagBlocks::from_blocks(&c.gamma, m, rd),
+            eta: LagBlocks::from_blocks(&c.eta, m, nw),
             coupling: c.coupling,
             offset: c.offset,
             fit: None,
@@ -263,19 +333,23 @@ impl ArxModel {
     /// Number of outputs `m`.
     #[must_use]
     pub fn n_outputs(&self) -> usize {
-        self.alpha[0].nrows()
+        self.offset.len()
     }
 
     /// Number of controls `r_c`.
     #[must_use]
     pub fn n_controls(&self) -> usize {
-        self.beta[0].ncols()
+        self.beta.width()
     }
 
     /// Number of measured disturbances `r_d` (0 for an implicit-disturbance model).
     #[must_use]
     pub fn n_disturbances(&self) -> usize {
-        self.gamma.first().map_or(0, Mat::ncols)
+        if self.gamma.is_empty() {
+            0
+        } else {
+            self.gamma.width()
+        }
     }
 
     /// Coupling outputs of the bilinear terms (empty for a linear model).
@@ -301,7 +375,7 @@ impl ArxModel {
             "α index {i} outside 1..={}",
             self.order()
         );
-        self.alpha[i - 1].as_ref()
+        self.alpha.block(i - 1)
     }
 
     /// `βᵢ` (`m × r_c`), `i ∈ 0..=p`.
@@ -310,7 +384,7 @@ impl ArxModel {
     /// If `i > p`.
     #[must_use]
     pub fn beta(&self, i: usize) -> MatRef<'_, f64> {
-        self.beta[i].as_ref()
+        self.beta.block(i)
     }
 
     /// `γᵢ` (`m × r_d`), `i ∈ 0..=p`; `None` for an implicit-disturbance model.
@@ -324,7 +398,7 @@ impl ArxModel {
             "γ index {i} outside 0..={}",
             self.order()
         );
-        self.gamma.get(i).map(Mat::as_ref)
+        self.gamma.get(i)
     }
 
     /// `ηᵢ` (`m × r_c·m_c`), `i ∈ 1..=p`; `None` for a linear model.
@@ -338,7 +412,7 @@ impl ArxModel {
             "η index {i} outside 1..={}",
             self.order()
         );
-        self.eta.get(i - 1).map(Mat::as_ref)
+        self.eta.get(i - 1)
     }
 
     /// Constant term per output (zero unless identified with mean removal).
@@ -449,8 +523,9 @@ impl ArxModel {
                 let mut acc = self.offset[a];
                 for i in 0..=p {
                     let t = k - i;
+                    let beta_i = self.beta.block(i);
                     for c in 0..rc {
-                        acc += self.beta[i][(a, c)] * data.u[(t, c)];
+                        acc += beta_i[(a, c)] * data.u[(t, c)];
                     }
                     if let (Some(d), Some(g)) = (data.d, self.gamma.get(i)) {
                         for c in 0..rd {
@@ -467,8 +542,9 @@ impl ArxModel {
                             data.y[(t, b)]
                         }
                     };
+                    let alpha_i = self.alpha.block(i - 1);
                     for b in 0..m {
-                        acc += self.alpha[i - 1][(a, b)] * past(b);
+                        acc += alpha_i[(a, b)] * past(b);
                     }
                     if let Some(eta) = self.eta.get(i - 1) {
                         for j in 0..rc {
@@ -485,16 +561,17 @@ impl ArxModel {
     }
 }
 
-fn impulse_response(alpha: &[Mat<f64>], input: &[Mat<f64>], count: usize) -> Vec<Mat<f64>> {
+fn impulse_response(alpha: &LagBlocks, input: &LagBlocks, count: usize) -> Vec<Mat<f64>> {
     let p = alpha.len();
+    let rows = alpha.block(0).nrows();
     let mut h: Vec<Mat<f64>> = Vec::with_capacity(count);
     for k in 0..count {
         let mut hk = input
             .get(k)
-            .cloned()
-            .unwrap_or_else(|| Mat::zeros(input[0].nrows(), input[0].ncols()));
+            .map(|b| b.to_owned())
+            .unwrap_or_else(|| Mat::zeros(rows, input.width()));
         for i in 1..=p.min(k) {
-            hk += &alpha[i - 1] * &h[k - i];
+            hk += alpha.block(i - 1) * &h[k - i];
         }
         h.push(hk);
     }
@@ -506,7 +583,7 @@ pub const MODEL_FORMAT: &str = "ridectl.arx-model";
 /// Version of the model file format this build writes and reads.
 pub const MODEL_FORMAT_VERSION: u32 = 1;
 
-fn to_rows(m: &Mat<f64>) -> Vec<Vec<f64>> {
+fn to_rows(m: MatRef<'_, f64>) -> Vec<Vec<f64>> {
     (0..m.nrows())
         .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect())
         .collect()

@@ -14,8 +14,7 @@ pub use spec::{ArxSpec, LstsqMethod, SolverUsed};
 pub use stream::ArxAccumulator;
 
 use crate::error::IdentificationError;
-use crate::model::{ArxModel, FitReport};
-use faer::Mat;
+use crate::model::{ArxModel, FitReport, LagBlocks};
 use spec::Layout;
 
 /// Identifies an ARX model from one or more experiments.
@@ -64,18 +63,10 @@ pub(crate) fn assemble(
     let (p, m, rc, rd) = (layout.p, layout.m, layout.rc, layout.rd);
     let nw = spec.n_bilinear();
     let y0 = rc + rd;
-    let mut alpha = vec![Mat::<f64>::zeros(m, m); p];
-    let mut beta = vec![Mat::<f64>::zeros(m, rc); p + 1];
-    let mut gamma = if rd > 0 {
-        vec![Mat::<f64>::zeros(m, rd); p + 1]
-    } else {
-        Vec::new()
-    };
-    let mut eta = if nw > 0 {
-        vec![Mat::<f64>::zeros(m, nw); p]
-    } else {
-        Vec::new()
-    };
+    let mut alpha = LagBlocks::zeros(m, m, p);
+    let mut beta = LagBlocks::zeros(m, rc, p + 1);
+    let mut gamma = LagBlocks::zeros(m, rd, if rd > 0 { p + 1 } else { 0 });
+    let mut eta = LagBlocks::zeros(m, nw, if nw > 0 { p } else { 0 });
     let mut offset = vec![0.0; m];
     for a in 0..m {
         let sy = scale[y0 + a];
@@ -85,13 +76,13 @@ pub(crate) fn assemble(
             let coef = sy * sol.theta[(j, a)] / scale[c];
             off -= coef * mean[c];
             if c < rc {
-                beta[lag][(a, c)] = coef;
+                beta.block_mut(lag)[(a, c)] = coef;
             } else if c < y0 {
-                gamma[lag][(a, c - rc)] = coef;
+                gamma.block_mut(lag)[(a, c - rc)] = coef;
             } else if c < y0 + m {
-                alpha[lag - 1][(a, c - y0)] = coef;
+                alpha.block_mut(lag - 1)[(a, c - y0)] = coef;
             } else {
-                eta[lag - 1][(a, c - y0 - m)] = coef;
+                eta.block_mut(lag - 1)[(a, c - y0 - m)] = coef;
             }
         }
         offset[a] = if spec.remove_mean { off } else { 0.0 };
