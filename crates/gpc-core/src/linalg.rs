@@ -168,6 +168,36 @@ fn ice_pass(
     x_max: &mut [f64],
     x_min: &mut [f64],
 ) -> Option<f64> {
+    #[cfg(target_arch = "x86_64")]
+    if crate::avx512::available() {
+        // SAFETY: the processor has AVX-512F.
+        return unsafe { ice_pass_avx512(l, scale, x_max, x_min) };
+    }
+    ice_pass_body::<false>(l, scale, x_max, x_min)
+}
+
+/// [`ice_pass`] with the dot products in AVX-512 registers: each step's sums then take a
+/// few dozen instructions instead of about two hundred, so the out-of-order window holds
+/// several steps and the sums of the next steps run while this one's scalar recurrence
+/// (two square roots and a division) finishes.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn ice_pass_avx512(
+    l: MatRef<'_, f64, usize, usize, faer::ContiguousFwd>,
+    scale: f64,
+    x_max: &mut [f64],
+    x_min: &mut [f64],
+) -> Option<f64> {
+    ice_pass_body::<true>(l, scale, x_max, x_min)
+}
+
+#[inline(always)]
+fn ice_pass_body<const AVX512: bool>(
+    l: MatRef<'_, f64, usize, usize, faer::ContiguousFwd>,
+    scale: f64,
+    x_max: &mut [f64],
+    x_min: &mut [f64],
+) -> Option<f64> {
     let n = l.nrows();
     // Each vector is kept as `μ·x̃`: the step `x̂ = (c, s·x)` then only scales `μ` and
     // stores `c/μ'`, instead of rescaling all of `x` (two thirds of the passes otherwise).
@@ -182,7 +212,17 @@ fn ice_pass(
         let [e_max, e_min] = &mut est;
         // The entries before the newest were all known a step earlier, so their sum runs
         // ahead while the previous step finishes; only the newest product waits for it.
-        let (o_max, o_min) = dot2(&w[1..], &e_max.x[k + 2..], &e_min.x[k + 2..]);
+        let (o_max, o_min) = if AVX512 {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `AVX512` is only set by `ice_pass_avx512`, which requires AVX-512F.
+            unsafe {
+                dot2_avx512(&w[1..], &e_max.x[k + 2..], &e_min.x[k + 2..])
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            unreachable!()
+        } else {
+            dot2(&w[1..], &e_max.x[k + 2..], &e_min.x[k + 2..])
+        };
         let w0 = scale * w[0];
         e_max.grow(k, scale * o_max, w0, gamma);
         e_min.grow(k, scale * o_min, w0, gamma);
@@ -273,6 +313,37 @@ fn dot2(w: &[f64], a: &[f64], b: &[f64]) -> (f64, f64) {
         tb += w * b;
     }
     (ta, tb)
+}
+
+/// [`dot2`] in AVX-512 registers, the tail by a masked load.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+#[target_feature(enable = "avx512f")]
+unsafe fn dot2_avx512(w: &[f64], a: &[f64], b: &[f64]) -> (f64, f64) {
+    use crate::avx512::{NB, mask};
+    use std::arch::x86_64::{
+        _mm512_add_pd, _mm512_fmadd_pd, _mm512_maskz_loadu_pd, _mm512_reduce_add_pd,
+        _mm512_setzero_pd,
+    };
+    let n = w.len().min(a.len()).min(b.len());
+    let (mut sa, mut sb) = ([_mm512_setzero_pd(); 2], [_mm512_setzero_pd(); 2]);
+    let mut i = 0;
+    let mut q = 0;
+    while i < n {
+        let m = mask(n - i);
+        // SAFETY: lanes at or past `n` are masked off; the others are inside all three.
+        unsafe {
+            let wv = _mm512_maskz_loadu_pd(m, w.as_ptr().add(i));
+            sa[q] = _mm512_fmadd_pd(wv, _mm512_maskz_loadu_pd(m, a.as_ptr().add(i)), sa[q]);
+            sb[q] = _mm512_fmadd_pd(wv, _mm512_maskz_loadu_pd(m, b.as_ptr().add(i)), sb[q]);
+        }
+        q ^= 1;
+        i += NB;
+    }
+    (
+        _mm512_reduce_add_pd(_mm512_add_pd(sa[0], sa[1])),
+        _mm512_reduce_add_pd(_mm512_add_pd(sb[0], sb[1])),
+    )
 }
 
 /// One ICE step: the unit `(c, s)` that maximises (`largest`) or minimises
@@ -435,5 +506,25 @@ mod tests {
         worst = worst.max(exact / est);
         println!("ICE: worst underestimate of cond2 over 61 factors: factor {worst:.3}");
         assert!(worst < 10.0, "ICE underestimates cond2 by {worst}");
+    }
+
+    /// The AVX-512 pass (where it runs) and the portable pass give the same estimate up to
+    /// the rounding of their differently ordered sums.
+    #[test]
+    fn ice_passes_agree() {
+        for n in [1, 2, 7, 8, 9, 33, 96, 101] {
+            let x = Mat::<f64>::from_fn(n, n + 5, |i, j| {
+                ((i * 31 + j * 17 + 7) % 23) as f64 - 11.0 + (i == j) as u8 as f64 * 3.0
+            });
+            let l = factor_of_gram(&x);
+            let lc = l.as_ref().try_as_col_major().unwrap();
+            let (mut xa, mut xb) = (vec![0.0; n], vec![0.0; n]);
+            let fast = ice_pass(lc, 1.0, &mut xa, &mut xb).unwrap();
+            let portable = ice_pass_body::<false>(lc, 1.0, &mut xa, &mut xb).unwrap();
+            assert!(
+                (fast - portable).abs() <= 1e-10 * portable,
+                "n {n}: {fast} vs {portable}"
+            );
+        }
     }
 }

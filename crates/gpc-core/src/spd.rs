@@ -136,10 +136,13 @@ mod x86 {
 
     use super::NotPositiveDefinite;
     use crate::avx512::{NB, lane, mask, sum_lanes};
+
+    /// 8-row chunks updated together: 24 accumulators share each broadcast of the factor.
+    const ROW_CHUNKS: usize = 3;
     use std::arch::x86_64::{
-        __m512d, _mm512_fmadd_pd, _mm512_fnmadd_pd, _mm512_loadu_pd, _mm512_mask_storeu_pd,
-        _mm512_maskz_div_pd, _mm512_maskz_loadu_pd, _mm512_mul_pd, _mm512_set1_pd,
-        _mm512_setzero_pd, _mm512_sub_pd,
+        __m512d, _mm512_cvtsd_f64, _mm512_fmadd_pd, _mm512_fnmadd_pd, _mm512_loadu_pd,
+        _mm512_mask_blend_pd, _mm512_mask_storeu_pd, _mm512_maskz_div_pd, _mm512_maskz_loadu_pd,
+        _mm512_mul_pd, _mm512_set1_pd, _mm512_setzero_pd, _mm512_sub_pd,
     };
 
     /// Left-looking blocked Cholesky of the lower triangle, in place: block column by
@@ -183,63 +186,100 @@ mod x86 {
         // SAFETY (all pointer arithmetic below): every index is i + j·n with i, j < n;
         // vector accesses start at such an index and are masked to rows < n.
         let at = |i: usize, j: usize| unsafe { p.add(i + j * n) };
-        // The diagonal block's rows (and those below it in the same 8-row chunk; the
-        // entries above the diagonal it also computes are never read).
-        let mut acc = unsafe { updated::<Q, 1>(p, n, k0, k0) };
-        for q in 0..Q {
-            unsafe { _mm512_mask_storeu_pd(at(k0, k0 + q), mask(n - k0), acc[0][q]) };
-        }
+        // The diagonal block's rows and the two chunks below it in one pass (the entries
+        // above the diagonal it also computes are never read).
+        let first = (n - k0).div_ceil(NB).min(ROW_CHUNKS);
+        let mut acc = unsafe { updated_rows::<Q>(p, n, k0, k0, first) };
+        // The diagonal block, factored in registers column by column (right-looking): the
+        // pivot comes from a lane broadcast, and each later column takes its update from
+        // one FMA. Pivots are checked afterwards, in order: a failed one turns every later
+        // pivot into NaN, so the first failure found is the true one.
+        let mut pivots = [0.0; NB];
         let mut inv = [0.0; NB];
+        let col = &mut acc[0];
         for c in 0..Q {
-            let jj = k0 + c;
-            let d = unsafe { *at(jj, jj) };
-            if !(d > 0.0 && d.is_finite()) {
-                return Err(NotPositiveDefinite { column: jj });
-            }
+            let d = _mm512_cvtsd_f64(lane(col[c], c));
+            pivots[c] = d;
             let s = d.sqrt();
             inv[c] = 1.0 / s;
-            unsafe {
-                *at(jj, jj) = s;
-                for i in jj + 1..k0 + Q {
-                    *at(i, jj) *= inv[c];
-                }
-                for c2 in c + 1..Q {
-                    let j2 = k0 + c2;
-                    let f = *at(j2, jj);
-                    for i in j2..k0 + Q {
-                        *at(i, j2) -= *at(i, jj) * f;
-                    }
-                }
+            let scaled = _mm512_mul_pd(col[c], _mm512_set1_pd(inv[c]));
+            col[c] = _mm512_mask_blend_pd(1 << c, scaled, _mm512_set1_pd(s));
+            for c2 in c + 1..Q {
+                col[c2] = _mm512_fnmadd_pd(col[c], lane(col[c], c2), col[c2]);
             }
         }
-        // The rows below the diagonal block, two chunks at a time: update, then
-        // X ← X L₁₁⁻ᵀ in registers.
-        let mut i = k0 + Q;
+        if let Some(c) = pivots[..Q]
+            .iter()
+            .position(|d| !(*d > 0.0 && d.is_finite()))
+        {
+            return Err(NotPositiveDefinite { column: k0 + c });
+        }
+        for q in 0..Q {
+            unsafe { _mm512_mask_storeu_pd(at(k0, k0 + q), mask(n - k0), col[q]) };
+        }
+        for r in 1..first {
+            unsafe { solve_chunk(p, n, k0, k0 + r * NB, &mut acc[r], &inv) };
+        }
+        // The remaining rows below, three chunks at a time: update, then X ← X L₁₁⁻ᵀ in
+        // registers.
+        let mut i = k0 + first * NB;
         while i < n {
-            let chunks = if n - i > NB { 2 } else { 1 };
-            acc = if chunks == 2 {
-                unsafe { updated::<Q, 2>(p, n, k0, i) }
-            } else {
-                let one = unsafe { updated::<Q, 1>(p, n, k0, i) };
-                [one[0], one[0]]
-            };
+            let chunks = (n - i).div_ceil(NB).min(ROW_CHUNKS);
+            acc = unsafe { updated_rows::<Q>(p, n, k0, i, chunks) };
             for r in 0..chunks {
-                let row = i + r * NB;
-                let m = mask(n - row);
-                for c in 0..Q {
-                    let mut v = acc[r][c];
-                    for c2 in 0..c {
-                        let l = _mm512_set1_pd(unsafe { *at(k0 + c, k0 + c2) });
-                        v = _mm512_fnmadd_pd(acc[r][c2], l, v);
-                    }
-                    v = _mm512_mul_pd(v, _mm512_set1_pd(inv[c]));
-                    acc[r][c] = v;
-                    unsafe { _mm512_mask_storeu_pd(at(row, k0 + c), m, v) };
-                }
+                unsafe { solve_chunk(p, n, k0, i + r * NB, &mut acc[r], &inv) };
             }
             i += chunks * NB;
         }
         Ok(())
+    }
+
+    /// Rows `row..row + 8` (masked to `n`) of the panel: `X ← X L₁₁⁻ᵀ` on the updated
+    /// rows in `x`, with `L₁₁` the factored diagonal block at `k0` and `inv` its reciprocal
+    /// pivots; stored into the factor.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn solve_chunk<const Q: usize>(
+        p: *mut f64,
+        n: usize,
+        k0: usize,
+        row: usize,
+        x: &mut [__m512d; Q],
+        inv: &[f64; NB],
+    ) {
+        // SAFETY: as in `block_column`.
+        let at = |i: usize, j: usize| unsafe { p.add(i + j * n) };
+        let m = mask(n - row);
+        for c in 0..Q {
+            let mut v = x[c];
+            for c2 in 0..c {
+                let l = _mm512_set1_pd(unsafe { *at(k0 + c, k0 + c2) });
+                v = _mm512_fnmadd_pd(x[c2], l, v);
+            }
+            v = _mm512_mul_pd(v, _mm512_set1_pd(inv[c]));
+            x[c] = v;
+            unsafe { _mm512_mask_storeu_pd(at(row, k0 + c), m, v) };
+        }
+    }
+
+    /// [`updated`] for `chunks` (1 to [`ROW_CHUNKS`]) chunks from row `i`.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn updated_rows<const Q: usize>(
+        p: *mut f64,
+        n: usize,
+        k0: usize,
+        i: usize,
+        chunks: usize,
+    ) -> [[__m512d; Q]; ROW_CHUNKS] {
+        // SAFETY: the caller's bounds, as for `updated`.
+        unsafe {
+            match chunks {
+                3 => updated::<Q, 3>(p, n, k0, i),
+                2 => updated::<Q, 2>(p, n, k0, i),
+                _ => updated::<Q, 1>(p, n, k0, i),
+            }
+        }
     }
 
     /// Rows `i..i + 8·R` (masked to `n`) of columns `k0..k0 + Q` of `A − L Lᵀ`, with the
@@ -251,21 +291,21 @@ mod x86 {
         n: usize,
         k0: usize,
         i: usize,
-    ) -> [[__m512d; Q]; 2] {
+    ) -> [[__m512d; Q]; ROW_CHUNKS] {
         // SAFETY: as in `block_column`; rows i + 8r ≥ n are fully masked off.
         let at = |i: usize, j: usize| unsafe { p.add(i + j * n) };
-        let mut masks = [0; 2];
+        let mut masks = [0; ROW_CHUNKS];
         for r in 0..R {
             masks[r] = mask(n.saturating_sub(i + r * NB));
         }
-        let mut acc = [[_mm512_setzero_pd(); Q]; 2];
+        let mut acc = [[_mm512_setzero_pd(); Q]; ROW_CHUNKS];
         for r in 0..R {
             for q in 0..Q {
                 acc[r][q] = unsafe { _mm512_maskz_loadu_pd(masks[r], at(i + r * NB, k0 + q)) };
             }
         }
         for c in 0..k0 {
-            let mut x = [_mm512_setzero_pd(); 2];
+            let mut x = [_mm512_setzero_pd(); ROW_CHUNKS];
             for r in 0..R {
                 x[r] = unsafe { _mm512_maskz_loadu_pd(masks[r], at(i + r * NB, c)) };
             }
