@@ -35,23 +35,45 @@ pub(crate) fn accumulate(
     nc: usize,
     p: usize,
     gram: &mut [f64],
+    base: MatMut<'_, f64>,
+    sums: &mut [f64],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if crate::avx512::available() {
+        // SAFETY: the processor has AVX-512F.
+        return unsafe { accumulate_avx512(z_segment, nc, p, gram, base, sums) };
+    }
+    accumulate_body(z_segment, nc, p, gram, base, sums);
+}
+
+/// [`accumulate`] compiled for AVX-512: the recurrence's column loop vectorises 8 wide.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn accumulate_avx512(
+    z_segment: &[f64],
+    nc: usize,
+    p: usize,
+    gram: &mut [f64],
+    base: MatMut<'_, f64>,
+    sums: &mut [f64],
+) {
+    accumulate_body(z_segment, nc, p, gram, base, sums);
+}
+
+#[inline(always)]
+fn accumulate_body(
+    z_segment: &[f64],
+    nc: usize,
+    p: usize,
+    gram: &mut [f64],
     mut base: MatMut<'_, f64>,
     sums: &mut [f64],
 ) {
     let n_ext = nc * (p + 1);
     let len = z_segment.len() / nc;
     let windows = len - p;
-    let xt = xt_view(z_segment, nc, p);
-    // Newest block column: base[(b2, c2), c1] = Σ_k z_c2(k'+b2) z_c1(k'+p). This
-    // orientation (tall result) suits faer's microkernels better than the wide block row.
-    matmul(
-        base.rb_mut(),
-        Accum::Replace,
-        xt,
-        xt.subrows(p * nc, nc).transpose(),
-        1.0,
-        Par::Seq,
-    );
+    // Newest block column: base[(b2, c2), c1] = Σ_k z_c2(k'+b2) z_c1(k'+p).
+    newest_block_column(z_segment, nc, p, base.rb_mut());
     // The GEMM computes (c₁, c₂) and (c₂, c₁) of the newest diagonal block separately;
     // make it exactly symmetric so the Gram matrix is.
     let last = p * nc;
@@ -114,6 +136,147 @@ pub(crate) fn accumulate(
     }
 }
 
+/// `base[(e, c₁)] = Σ_k z[k·n_c + e] · z[k·n_c + p·n_c + c₁]` over the segment's windows:
+/// the newest block column of the Gram matrix (`n_ext × n_c`), every lag difference of
+/// every channel pair.
+///
+/// Where the processor has AVX-512 a kernel of our own runs it straight on the samples:
+/// each window's regressor (a contiguous slice) times its newest sample, accumulated in
+/// registers. faer's GEMM (used elsewhere) first packs the strided view, which was about
+/// a fifth of its time at the report size.
+pub(crate) fn newest_block_column(
+    z_segment: &[f64],
+    nc: usize,
+    p: usize,
+    mut base: MatMut<'_, f64>,
+) {
+    let n_ext = nc * (p + 1);
+    let windows = z_segment.len() / nc - p;
+    assert!(base.nrows() == n_ext && base.ncols() == nc && base.row_stride() == 1);
+    #[cfg(target_arch = "x86_64")]
+    if crate::avx512::available() {
+        let ld = base.col_stride() as usize;
+        let out = base.rb_mut().as_ptr_mut();
+        // SAFETY: AVX-512F is present; `out` is an n_ext × n_c column-major matrix with
+        // column stride `ld` (checked above), and the segment holds windows + p samples.
+        unsafe { x86::newest_block_column(z_segment, nc, n_ext, windows, out, ld) };
+        return;
+    }
+    newest_block_column_portable(z_segment, nc, p, base);
+}
+
+/// [`newest_block_column`] by faer's GEMM on the strided view.
+fn newest_block_column_portable(z_segment: &[f64], nc: usize, p: usize, base: MatMut<'_, f64>) {
+    let xt = xt_view(z_segment, nc, p);
+    // This orientation (tall result) suits faer's microkernels better than the wide row.
+    matmul(
+        base,
+        Accum::Replace,
+        xt,
+        xt.subrows(p * nc, nc).transpose(),
+        1.0,
+        Par::Seq,
+    );
+}
+
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    //! The AVX-512 kernel of [`super::newest_block_column`].
+
+    use crate::avx512::{NB, mask};
+    use std::arch::x86_64::{
+        _mm512_fmadd_pd, _mm512_mask_storeu_pd, _mm512_maskz_loadu_pd, _mm512_set1_pd,
+        _mm512_setzero_pd,
+    };
+
+    /// 8-row chunks and columns per pass: 3 × 6 = 18 accumulators, 9 loads per 18 FMAs.
+    const CHUNKS: usize = 3;
+    const COLS: usize = 6;
+
+    #[target_feature(enable = "avx512f")]
+    pub(super) unsafe fn newest_block_column(
+        z: &[f64],
+        nc: usize,
+        n_ext: usize,
+        windows: usize,
+        out: *mut f64,
+        ld: usize,
+    ) {
+        let last = n_ext - nc;
+        let chunks = n_ext.div_ceil(NB);
+        let mut c0 = 0;
+        while c0 < nc {
+            let cols = (nc - c0).min(COLS);
+            let mut r0 = 0;
+            while r0 < chunks {
+                let rows = (chunks - r0).min(CHUNKS);
+                // SAFETY: the caller's bounds.
+                unsafe {
+                    macro_rules! pass {
+                        ($($c:literal),*) => {
+                            match (rows, cols) {
+                                $( (1, $c) => tile::<1, $c>(z, nc, n_ext, windows, last, out, ld, r0, c0),
+                                   (2, $c) => tile::<2, $c>(z, nc, n_ext, windows, last, out, ld, r0, c0), )*
+                                $( (_, $c) => tile::<3, $c>(z, nc, n_ext, windows, last, out, ld, r0, c0), )*
+                                _ => unreachable!("at most {COLS} columns per pass"),
+                            }
+                        };
+                    }
+                    pass!(1, 2, 3, 4, 5, 6);
+                }
+                r0 += rows;
+            }
+            c0 += cols;
+        }
+    }
+
+    /// Rows `8·r0 .. 8·(r0 + R)` (masked to `n_ext`) of columns `c0 .. c0 + C`.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    #[allow(clippy::too_many_arguments)]
+    unsafe fn tile<const R: usize, const C: usize>(
+        z: &[f64],
+        nc: usize,
+        n_ext: usize,
+        windows: usize,
+        last: usize,
+        out: *mut f64,
+        ld: usize,
+        r0: usize,
+        c0: usize,
+    ) {
+        let masks: [_; R] = std::array::from_fn(|r| mask(n_ext.saturating_sub((r0 + r) * NB)));
+        let mut acc = [[_mm512_setzero_pd(); C]; R];
+        let zp = z.as_ptr();
+        for k in 0..windows {
+            // SAFETY: window k's regressor z[k·n_c .. k·n_c + n_ext] is inside the segment
+            // (windows + p samples of n_c); lanes at or past n_ext are masked off.
+            let row = unsafe { zp.add(k * nc) };
+            let x: [_; R] = std::array::from_fn(|r| unsafe {
+                _mm512_maskz_loadu_pd(masks[r], row.add((r0 + r) * NB))
+            });
+            for c in 0..C {
+                let y = _mm512_set1_pd(unsafe { *row.add(last + c0 + c) });
+                for r in 0..R {
+                    acc[r][c] = _mm512_fmadd_pd(x[r], y, acc[r][c]);
+                }
+            }
+        }
+        for r in 0..R {
+            for c in 0..C {
+                // SAFETY: rows below n_ext of column c0 + c < n_c, masked.
+                unsafe {
+                    _mm512_mask_storeu_pd(
+                        out.add((c0 + c) * ld + (r0 + r) * NB),
+                        masks[r],
+                        acc[r][c],
+                    )
+                };
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -157,6 +320,44 @@ mod tests {
             for j in 0..n_ext {
                 for i in (j / nc) * nc..(j / nc + 1) * nc {
                     assert_eq!(gram[j * n_ext + i].to_bits(), gram[i * n_ext + j].to_bits());
+                }
+            }
+        }
+    }
+
+    /// The newest block column, AVX-512 kernel (where it runs) and faer's GEMM, against
+    /// explicit sums, for channel counts that need one to three column passes and
+    /// extended lengths with and without a tail chunk.
+    #[test]
+    fn newest_block_column_equals_explicit_sums() {
+        for (nc, p, len) in [
+            (1, 0, 3),
+            (2, 1, 9),
+            (6, 2, 30),
+            (7, 3, 50),
+            (11, 8, 400),
+            (13, 4, 61),
+        ] {
+            let z: Vec<f64> = (0..nc * len)
+                .map(|i| ((i * 4099 + 7) % 997) as f64 / 997.0 - 0.5)
+                .collect();
+            let n_ext = nc * (p + 1);
+            let windows = len - p;
+            let mut fast = Mat::<f64>::zeros(n_ext, nc);
+            let mut portable = Mat::<f64>::zeros(n_ext, nc);
+            newest_block_column(&z, nc, p, fast.as_mut());
+            newest_block_column_portable(&z, nc, p, portable.as_mut());
+            for c1 in 0..nc {
+                for e in 0..n_ext {
+                    let exact: f64 = (0..windows)
+                        .map(|k| z[k * nc + e] * z[k * nc + p * nc + c1])
+                        .sum();
+                    for (what, got) in [("fast", fast[(e, c1)]), ("portable", portable[(e, c1)])] {
+                        assert!(
+                            (got - exact).abs() <= 1e-14 * windows as f64,
+                            "{what} nc {nc} p {p}: [{e},{c1}] {got} vs {exact}"
+                        );
+                    }
                 }
             }
         }
