@@ -21,43 +21,24 @@ pub(crate) fn xt_view(z_segment: &[f64], nc: usize, p: usize) -> MatRef<'_, f64>
     MatRef::from_column_major_slice_with_stride(z_segment, nc * (p + 1), windows, nc)
 }
 
-/// Writes one piece's Gram matrix into `gram` (`n_ext × n_ext` column-major) and adds its
-/// window sums `Σ_k x(k)` to `sums`. `base` is scratch of size `n_ext × n_c`.
-///
-/// Only the entries on or above the block diagonal are written (block of the row ≤ block of
-/// the column); the others keep whatever `gram` held. That is every entry the normal
-/// equations read: the regressors run newest block first, so the lower triangle of the
-/// regressor Gram, all that the Cholesky factorisation reads, comes from this part, and the
-/// targets (newest block) have full columns. Filling the rest by symmetry cost a strided
-/// pass of ~4 µs at the report size.
-pub(crate) fn accumulate(
-    z_segment: &[f64],
-    nc: usize,
-    p: usize,
-    gram: &mut [f64],
-    base: MatMut<'_, f64>,
-    sums: &mut [f64],
-) {
-    #[cfg(target_arch = "x86_64")]
-    if crate::avx512::available() {
-        // SAFETY: the processor has AVX-512F.
-        return unsafe { accumulate_avx512(z_segment, nc, p, gram, base, sums) };
-    }
-    accumulate_body(z_segment, nc, p, gram, base, sums);
-}
-
-/// [`accumulate`] compiled for AVX-512: the recurrence's column loop vectorises 8 wide.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-unsafe fn accumulate_avx512(
-    z_segment: &[f64],
-    nc: usize,
-    p: usize,
-    gram: &mut [f64],
-    base: MatMut<'_, f64>,
-    sums: &mut [f64],
-) {
-    accumulate_body(z_segment, nc, p, gram, base, sums);
+with_avx512! {
+    /// Writes one piece's Gram matrix into `gram` (`n_ext × n_ext` column-major) and adds its
+    /// window sums `Σ_k x(k)` to `sums`. `base` is scratch of size `n_ext × n_c`.
+    ///
+    /// Only the entries on or above the block diagonal are written (block of the row ≤ block of
+    /// the column); the others keep whatever `gram` held. That is every entry the normal
+    /// equations read: the regressors run newest block first, so the lower triangle of the
+    /// regressor Gram, all that the Cholesky factorisation reads, comes from this part, and the
+    /// targets (newest block) have full columns. Filling the rest by symmetry cost a strided
+    /// pass of ~4 µs at the report size.
+    pub(crate) fn accumulate(
+        z_segment: &[f64],
+        nc: usize,
+        p: usize,
+        gram: &mut [f64],
+        base: MatMut<'_, f64>,
+        sums: &mut [f64],
+    ) => accumulate_body
 }
 
 #[inline(always)]
