@@ -6,8 +6,8 @@
 
 /// Defines `fn $name(args)` that runs `$body(args)` (an `#[inline(always)]` function
 /// returning nothing) compiled for AVX-512 where the processor has it, and as built
-/// elsewhere: the
-/// plain loops of `$body` then vectorise 8 wide without a hand-written kernel.
+/// elsewhere: the plain loops of `$body` then vectorise 8 wide without a hand-written
+/// kernel.
 macro_rules! with_avx512 {
     ($(#[$meta:meta])* $vis:vis fn $name:ident($($arg:ident: $ty:ty),* $(,)?) => $body:ident) => {
         $(#[$meta])*
