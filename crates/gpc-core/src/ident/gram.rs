@@ -170,8 +170,9 @@ mod x86 {
         _mm512_setzero_pd,
     };
 
-    /// 8-row chunks and columns per pass: 3 × 6 = 18 accumulators, 9 loads per 18 FMAs.
-    const CHUNKS: usize = 3;
+    /// 8-row chunks and columns per pass, at most: 4 × 6 = 24 accumulators, 10 loads per
+    /// 24 FMAs.
+    const CHUNKS: usize = 4;
     const COLS: usize = 6;
 
     #[target_feature(enable = "avx512f")]
@@ -188,17 +189,20 @@ mod x86 {
         let mut c0 = 0;
         while c0 < nc {
             let cols = (nc - c0).min(COLS);
+            // Chunks split evenly over the passes (13 as 4, 3, 3, 3, not 4, 4, 4, 1).
+            let passes = chunks.div_ceil(CHUNKS);
             let mut r0 = 0;
-            while r0 < chunks {
-                let rows = (chunks - r0).min(CHUNKS);
+            for pass in 0..passes {
+                let rows = (chunks - r0).div_ceil(passes - pass);
                 // SAFETY: the caller's bounds.
                 unsafe {
                     macro_rules! pass {
                         ($($c:literal),*) => {
                             match (rows, cols) {
                                 $( (1, $c) => tile::<1, $c>(z, nc, n_ext, windows, last, out, ld, r0, c0),
-                                   (2, $c) => tile::<2, $c>(z, nc, n_ext, windows, last, out, ld, r0, c0), )*
-                                $( (_, $c) => tile::<3, $c>(z, nc, n_ext, windows, last, out, ld, r0, c0), )*
+                                   (2, $c) => tile::<2, $c>(z, nc, n_ext, windows, last, out, ld, r0, c0),
+                                   (3, $c) => tile::<3, $c>(z, nc, n_ext, windows, last, out, ld, r0, c0), )*
+                                $( (_, $c) => tile::<4, $c>(z, nc, n_ext, windows, last, out, ld, r0, c0), )*
                                 _ => unreachable!("at most {COLS} columns per pass"),
                             }
                         };
