@@ -11,7 +11,7 @@
 //! `O(n_c·n_ext·N)` flops instead of `O(n_ext²·N)`.
 
 use faer::linalg::matmul::matmul;
-use faer::reborrow::{Reborrow, ReborrowMut};
+use faer::reborrow::ReborrowMut;
 use faer::{Accum, MatMut, MatRef, Par};
 
 /// The `n_ext × N` extended regressor `Xᵀ` of one experiment as a view of its samples.
@@ -23,7 +23,7 @@ pub(crate) fn xt_view(z_segment: &[f64], nc: usize, p: usize) -> MatRef<'_, f64>
 
 with_avx512! {
     /// Writes one piece's Gram matrix into `gram` (`n_ext × n_ext` column-major) and adds its
-    /// window sums `Σ_k x(k)` to `sums`. `base` is scratch of size `n_ext × n_c`.
+    /// window sums `Σ_k x(k)` to `sums`.
     ///
     /// Only the entries on or above the block diagonal are written (block of the row ≤ block of
     /// the column); the others keep whatever `gram` held. That is every entry the normal
@@ -36,33 +36,35 @@ with_avx512! {
         nc: usize,
         p: usize,
         gram: &mut [f64],
-        base: MatMut<'_, f64>,
         sums: &mut [f64],
     ) => accumulate_body
 }
 
 #[inline(always)]
-fn accumulate_body(
-    z_segment: &[f64],
-    nc: usize,
-    p: usize,
-    gram: &mut [f64],
-    mut base: MatMut<'_, f64>,
-    sums: &mut [f64],
-) {
+fn accumulate_body(z_segment: &[f64], nc: usize, p: usize, gram: &mut [f64], sums: &mut [f64]) {
     let n_ext = nc * (p + 1);
     let len = z_segment.len() / nc;
     let windows = len - p;
-    // Newest block column: base[(b2, c2), c1] = Σ_k z_c2(k'+b2) z_c1(k'+p).
-    newest_block_column(z_segment, nc, p, base.rb_mut());
-    // The GEMM computes (c₁, c₂) and (c₂, c₁) of the newest diagonal block separately;
-    // make it exactly symmetric so the Gram matrix is.
+    // Newest block column, straight into the Gram's last n_c columns:
+    // G[(b2, c2), (p, c1)] = Σ_k z_c2(k'+b2) z_c1(k'+p).
     let last = p * nc;
+    newest_block_column(
+        z_segment,
+        nc,
+        p,
+        MatMut::from_column_major_slice_mut(&mut gram[last * n_ext..], n_ext, nc),
+    );
+    // The kernel computes (c₁, c₂) and (c₂, c₁) of the newest diagonal block separately;
+    // make it exactly symmetric so the Gram matrix is.
     for c2 in 0..nc {
         for c1 in 0..c2 {
-            let v = 0.5 * (base[(last + c2, c1)] + base[(last + c1, c2)]);
-            base[(last + c2, c1)] = v;
-            base[(last + c1, c2)] = v;
+            let (a, b) = (
+                (last + c1) * n_ext + last + c2,
+                (last + c2) * n_ext + last + c1,
+            );
+            let v = 0.5 * (gram[a] + gram[b]);
+            gram[a] = v;
+            gram[b] = v;
         }
     }
     let z = |k: usize, c: usize| z_segment[k * nc + c];
@@ -70,7 +72,7 @@ fn accumulate_body(
     // window after the last one z[W·n_c + i]: the samples entering and leaving.
     let head = &z_segment[..last];
     let tail = &z_segment[windows * nc..windows * nc + last];
-    // Column by column from the newest: the newest block's columns are `base`'s, every
+    // Column by column from the newest: the newest block's columns are the kernel's, every
     // other entry on or above the block diagonal follows from the entry one slot newer,
     // G[i, j] = G[i + n_c, j + n_c] + z_i z_j − t_i t_j (the sample entering at the head
     // minus the one leaving at the tail), a contiguous loop over the column.
@@ -78,13 +80,6 @@ fn accumulate_body(
         let (left, right) = gram.split_at_mut((j + 1) * n_ext);
         let col = &mut left[j * n_ext..];
         if j >= last {
-            col.copy_from_slice(
-                base.rb()
-                    .col(j - last)
-                    .try_as_col_major()
-                    .expect("faer allocates contiguous columns")
-                    .as_slice(),
-            );
             continue;
         }
         let hi = (j / nc + 1) * nc;
@@ -277,9 +272,8 @@ mod tests {
                 .collect();
             let n_ext = nc * (p + 1);
             let mut gram = vec![f64::NAN; n_ext * n_ext];
-            let mut base = Mat::<f64>::zeros(n_ext, nc);
             let mut sums = vec![0.0; n_ext];
-            accumulate(&z, nc, p, &mut gram, base.as_mut(), &mut sums);
+            accumulate(&z, nc, p, &mut gram, &mut sums);
             let xt = xt_view(&z, nc, p);
             let explicit = xt * xt.transpose();
             for j in 0..n_ext {

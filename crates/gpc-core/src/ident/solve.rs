@@ -230,9 +230,8 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
     let view = |piece: &Piece| &prep.z[piece.start * nc..(piece.start + piece.len) * nc];
     let accumulate = |piece: &Piece| {
         let mut g = scratch::take(n_ext * n_ext);
-        let mut base = Mat::<f64>::zeros(n_ext, nc);
         let mut sums = vec![0.0; n_ext];
-        gram::accumulate(view(piece), nc, p, &mut g, base.as_mut(), &mut sums);
+        gram::accumulate(view(piece), nc, p, &mut g, &mut sums);
         (g, sums)
     };
     let (g, sums) = if pieces.len() > 1 {
