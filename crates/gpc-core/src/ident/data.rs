@@ -380,6 +380,30 @@ pub(crate) fn prepare(
     const BLOCK: usize = 256;
     for exp in experiments {
         let seg = &mut z[start * nc..(start + exp.len()) * nc];
+        // Contiguous source columns (the usual case) are interleaved eight channels and
+        // eight samples at a time by a register transpose where AVX-512 is present.
+        let contiguous: Option<Vec<&[f64]>> = source_columns(layout, exp)
+            .map(|col| col.try_as_col_major().map(|c| c.as_slice()))
+            .collect();
+        #[cfg(target_arch = "x86_64")]
+        if let Some(cols) = contiguous.as_deref()
+            && crate::avx512::available()
+        {
+            let inv: Vec<f64> = scale.iter().map(|s| 1.0 / s).collect();
+            for (b, chunk) in seg.chunks_mut(BLOCK * nc).enumerate() {
+                let k0 = b * BLOCK;
+                // SAFETY: AVX-512F is present; every column holds exp.len() samples and
+                // `chunk` holds whole samples of n_c channels.
+                unsafe { x86::interleave(cols, &mean, &inv, k0, nc, chunk) };
+                if mc > 0 {
+                    write_couplings(layout, exp, &mean, &scale, k0, nc, chunk);
+                }
+            }
+            segments.push((start, exp.len()));
+            start += exp.len();
+            continue;
+        }
+        let _ = contiguous;
         for (b, chunk) in seg.chunks_mut(BLOCK * nc).enumerate() {
             let k0 = b * BLOCK;
             for (c, col) in source_columns(layout, exp).enumerate() {
@@ -397,11 +421,7 @@ pub(crate) fn prepare(
                 }
             }
             if mc > 0 {
-                for (i, slot) in chunk.chunks_exact_mut(nc).enumerate() {
-                    for (c, v) in couplings(layout, exp, k0 + i) {
-                        slot[c] = (v - mean[c]) / scale[c];
-                    }
-                }
+                write_couplings(layout, exp, &mean, &scale, k0, nc, chunk);
             }
         }
         segments.push((start, exp.len()));
@@ -415,9 +435,157 @@ pub(crate) fn prepare(
     })
 }
 
+/// The bilinear coupling channels of the samples `k0..` in `chunk`, centred and scaled.
+fn write_couplings(
+    layout: &Layout,
+    exp: &Experiment<'_>,
+    mean: &[f64],
+    scale: &[f64],
+    k0: usize,
+    nc: usize,
+    chunk: &mut [f64],
+) {
+    for (i, slot) in chunk.chunks_exact_mut(nc).enumerate() {
+        for (c, v) in couplings(layout, exp, k0 + i) {
+            slot[c] = (v - mean[c]) / scale[c];
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    //! The AVX-512 interleave: eight channels' next eight samples are loaded as eight
+    //! registers, centred and scaled, transposed in registers (24 shuffles) and stored as
+    //! eight samples' runs of channels. Scalar stores, one per value with a stride of n_c,
+    //! were a third of the data preparation.
+
+    use crate::avx512::{NB, mask};
+    use std::arch::x86_64::{
+        __m512d, _mm512_loadu_pd, _mm512_mask_storeu_pd, _mm512_mul_pd, _mm512_set1_pd,
+        _mm512_setzero_pd, _mm512_shuffle_f64x2, _mm512_sub_pd, _mm512_unpackhi_pd,
+        _mm512_unpacklo_pd,
+    };
+
+    /// `chunk[i·n_c + c] = (cols[c][k0 + i] − mean[c]) · inv[c]` for the `chunk.len() / n_c`
+    /// samples and the `cols.len()` source channels.
+    #[target_feature(enable = "avx512f")]
+    pub(super) unsafe fn interleave(
+        cols: &[&[f64]],
+        mean: &[f64],
+        inv: &[f64],
+        k0: usize,
+        nc: usize,
+        chunk: &mut [f64],
+    ) {
+        let rows = chunk.len() / nc;
+        let full = rows / NB * NB;
+        for g0 in (0..cols.len()).step_by(NB) {
+            let width = (cols.len() - g0).min(NB);
+            let m = mask(width);
+            let mu: [__m512d; NB] =
+                std::array::from_fn(|c| _mm512_set1_pd(if c < width { mean[g0 + c] } else { 0.0 }));
+            let s: [__m512d; NB] =
+                std::array::from_fn(|c| _mm512_set1_pd(if c < width { inv[g0 + c] } else { 0.0 }));
+            for i0 in (0..full).step_by(NB) {
+                let r: [__m512d; NB] = std::array::from_fn(|c| {
+                    if c < width {
+                        // SAFETY: samples k0 + i0 .. k0 + i0 + 8 ≤ k0 + rows exist.
+                        let v = unsafe { _mm512_loadu_pd(cols[g0 + c].as_ptr().add(k0 + i0)) };
+                        _mm512_mul_pd(_mm512_sub_pd(v, mu[c]), s[c])
+                    } else {
+                        _mm512_setzero_pd()
+                    }
+                });
+                let t = transpose(r);
+                for (i, row) in t.iter().enumerate() {
+                    // SAFETY: sample i0 + i < rows; lanes past the group's width masked.
+                    unsafe {
+                        _mm512_mask_storeu_pd(chunk.as_mut_ptr().add((i0 + i) * nc + g0), m, *row)
+                    };
+                }
+            }
+            for i in full..rows {
+                for c in 0..width {
+                    chunk[i * nc + g0 + c] = (cols[g0 + c][k0 + i] - mean[g0 + c]) * inv[g0 + c];
+                }
+            }
+        }
+    }
+
+    /// The 8 × 8 transpose of `r` (register `c`, lane `i`) → (register `i`, lane `c`).
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn transpose(r: [__m512d; NB]) -> [__m512d; NB] {
+        let lo = |a, b| _mm512_unpacklo_pd(a, b);
+        let hi = |a, b| _mm512_unpackhi_pd(a, b);
+        let (t0, t1) = (lo(r[0], r[1]), hi(r[0], r[1]));
+        let (t2, t3) = (lo(r[2], r[3]), hi(r[2], r[3]));
+        let (t4, t5) = (lo(r[4], r[5]), hi(r[4], r[5]));
+        let (t6, t7) = (lo(r[6], r[7]), hi(r[6], r[7]));
+        let even = |a, b| _mm512_shuffle_f64x2::<0x88>(a, b);
+        let odd = |a, b| _mm512_shuffle_f64x2::<0xdd>(a, b);
+        let (u0, u1, u2, u3) = (even(t0, t2), even(t1, t3), odd(t0, t2), odd(t1, t3));
+        let (u4, u5, u6, u7) = (even(t4, t6), even(t5, t7), odd(t4, t6), odd(t5, t7));
+        [
+            even(u0, u4),
+            even(u1, u5),
+            even(u2, u6),
+            even(u3, u7),
+            odd(u0, u4),
+            odd(u1, u5),
+            odd(u2, u6),
+            odd(u3, u7),
+        ]
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::channel_scale;
+    use super::{Experiment, prepare};
+    use crate::ident::spec::{ArxSpec, Layout};
+    use faer::{Mat, MatRef};
+
+    /// The interleaved buffer is the same bit for bit whether the source columns are
+    /// contiguous (the AVX-512 transpose where present) or strided (the scalar loop), for
+    /// channel counts across a group of eight and lengths off multiples of eight.
+    #[test]
+    fn interleave_is_the_same_for_contiguous_and_strided_columns() {
+        for (m, rc, rd, len) in [(1, 1, 0, 13), (3, 4, 4, 403), (2, 3, 6, 70), (5, 6, 6, 69)] {
+            let val = |k: usize, c: usize| ((k * 37 + c * 101 + 11) % 97) as f64 * 0.37 - 9.0;
+            let u = Mat::from_fn(len, rc, |k, c| val(k, c));
+            let y = Mat::from_fn(len, m, |k, c| val(k, c + 20));
+            let d = Mat::from_fn(len, rd, |k, c| val(k, c + 40));
+            // The same values row-major: row stride ≠ 1.
+            let rows = |a: &Mat<f64>| -> Vec<f64> {
+                (0..a.nrows())
+                    .flat_map(|k| (0..a.ncols()).map(move |c| a[(k, c)]))
+                    .collect()
+            };
+            let (ur, yr, dr) = (rows(&u), rows(&y), rows(&d));
+            let spec = ArxSpec::new(2, m, rc).disturbances(rd);
+            let layout = Layout::new(&spec);
+            let mut contiguous = Experiment::new(u.as_ref(), y.as_ref());
+            let mut strided = Experiment::new(
+                MatRef::from_row_major_slice(&ur, len, rc),
+                MatRef::from_row_major_slice(&yr, len, m),
+            );
+            if rd > 0 {
+                contiguous = contiguous.with_disturbances(d.as_ref());
+                strided = strided.with_disturbances(MatRef::from_row_major_slice(&dr, len, rd));
+            }
+            let a = prepare(&spec, &layout, &[contiguous]).unwrap();
+            let b = prepare(&spec, &layout, &[strided]).unwrap();
+            assert_eq!(a.z.len(), b.z.len());
+            for (i, (x, y)) in a.z.iter().zip(&b.z).enumerate() {
+                assert_eq!(
+                    x.to_bits(),
+                    y.to_bits(),
+                    "m {m} rc {rc} rd {rd} L {len}: z[{i}]"
+                );
+            }
+        }
+    }
 
     #[test]
     fn channel_scale_is_the_nearest_power_of_two() {
