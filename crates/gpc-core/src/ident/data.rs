@@ -553,7 +553,7 @@ mod tests {
     fn interleave_is_the_same_for_contiguous_and_strided_columns() {
         for (m, rc, rd, len) in [(1, 1, 0, 13), (3, 4, 4, 403), (2, 3, 6, 70), (5, 6, 6, 69)] {
             let val = |k: usize, c: usize| ((k * 37 + c * 101 + 11) % 97) as f64 * 0.37 - 9.0;
-            let u = Mat::from_fn(len, rc, |k, c| val(k, c));
+            let u = Mat::from_fn(len, rc, val);
             let y = Mat::from_fn(len, m, |k, c| val(k, c + 20));
             let d = Mat::from_fn(len, rd, |k, c| val(k, c + 40));
             // The same values row-major: row stride ≠ 1.
