@@ -223,8 +223,9 @@ mod x86 {
         _mm512_setzero_pd, _mm512_storeu_pd,
     };
 
-    /// Windows per residual block.
-    const W: usize = 4;
+    /// Windows per residual block: 8 × 3 outputs = 24 accumulators, summed by three
+    /// transposing add trees.
+    const W: usize = 8;
     /// Outputs per pass (residual and gradient).
     const A_MAX: usize = 3;
 
@@ -301,15 +302,14 @@ mod x86 {
                     }
                 }
             }
-            let mut flat = [_mm512_setzero_pd(); 2 * NB];
+            let mut flat = [_mm512_setzero_pd(); W * A_MAX];
             for w in 0..W {
                 for a in 0..A {
                     flat[w * A + a] = acc[w][a];
                 }
             }
-            let mut sums = [0.0; 2 * NB];
-            let halves = if W * A > NB { 2 } else { 1 };
-            for h in 0..halves {
+            let mut sums = [0.0; W * A_MAX];
+            for h in 0..(W * A).div_ceil(NB) {
                 let v = sum_lanes(std::array::from_fn(|i| flat[h * NB + i]));
                 unsafe { _mm512_storeu_pd(sums.as_mut_ptr().add(h * NB), v) };
             }
