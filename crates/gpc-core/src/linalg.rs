@@ -132,67 +132,48 @@ fn inv_norm1_estimate_from(
 /// the report-size Gram ~6 µs against ~14 µs for the Hager–Higham estimate, whose solves
 /// are dominated by their call overhead at this size. `x_max` and `x_min` are
 /// scratch of length `n`; the result is `∞` for a singular factor.
-pub(crate) fn triangular_condition_ice(
-    l: MatRef<'_, f64>,
-    x_max: &mut [f64],
-    x_min: &mut [f64],
-) -> f64 {
+pub(crate) fn triangular_condition_ice(l: MatRef<'_, f64>, work: &mut [f64]) -> f64 {
     let n = l.nrows();
     if n == 0 {
         return 1.0;
     }
     let Some(l) = l.try_as_col_major() else {
         // Strided rows: copy into contiguous columns once (never the case here).
-        return triangular_condition_ice(l.to_owned().as_ref(), x_max, x_min);
+        return triangular_condition_ice(l.to_owned().as_ref(), work);
     };
-    let (x_max, x_min) = (&mut x_max[..n], &mut x_min[..n]);
+    let work = &mut work[..2 * n];
     // The squares of the entries are formed unscaled (no division on the step's critical
     // path); only if they overflow or underflow is the pass repeated on `L / max|L|`,
     // which has the same condition number.
-    ice_pass(l, 1.0, x_max, x_min).unwrap_or_else(|| {
+    ice_pass(l, 1.0, work).unwrap_or_else(|| {
         let big = (0..n)
             .map(|j| l.col(j).subrows(j, n - j).norm_max())
             .fold(0.0, f64::max);
         if !(big.is_finite() && big > 0.0) {
             return f64::INFINITY;
         }
-        ice_pass(l, 1.0 / big, x_max, x_min).unwrap_or(f64::INFINITY)
+        ice_pass(l, 1.0 / big, work).unwrap_or(f64::INFINITY)
     })
 }
 
 /// One pass of [`triangular_condition_ice`] on `scale·L`; `None` when a square left the
-/// range of `f64`.
+/// range of `f64`. `work` holds `2n` entries.
 fn ice_pass(
     l: MatRef<'_, f64, usize, usize, faer::ContiguousFwd>,
     scale: f64,
-    x_max: &mut [f64],
-    x_min: &mut [f64],
+    work: &mut [f64],
 ) -> Option<f64> {
     #[cfg(target_arch = "x86_64")]
     if crate::avx512::available() {
         // SAFETY: the processor has AVX-512F.
-        return unsafe { ice_pass_avx512(l, scale, x_max, x_min) };
+        return unsafe { ice_pair::ice_pass(l, scale, work) };
     }
-    ice_pass_body::<false>(l, scale, x_max, x_min)
+    let (x_max, x_min) = work.split_at_mut(l.nrows());
+    ice_pass_scalar(l, scale, x_max, x_min)
 }
 
-/// [`ice_pass`] with the dot products in AVX-512 registers: each step's sums then take a
-/// few dozen instructions instead of about two hundred, so the out-of-order window holds
-/// several steps and the sums of the next steps run while this one's scalar recurrence
-/// (two square roots and a division) finishes.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-unsafe fn ice_pass_avx512(
-    l: MatRef<'_, f64, usize, usize, faer::ContiguousFwd>,
-    scale: f64,
-    x_max: &mut [f64],
-    x_min: &mut [f64],
-) -> Option<f64> {
-    ice_pass_body::<true>(l, scale, x_max, x_min)
-}
-
-#[inline(always)]
-fn ice_pass_body<const AVX512: bool>(
+/// The pass one extreme after the other, in scalar arithmetic.
+fn ice_pass_scalar(
     l: MatRef<'_, f64, usize, usize, faer::ContiguousFwd>,
     scale: f64,
     x_max: &mut [f64],
@@ -212,24 +193,18 @@ fn ice_pass_body<const AVX512: bool>(
         let [e_max, e_min] = &mut est;
         // The entries before the newest were all known a step earlier, so their sum runs
         // ahead while the previous step finishes; only the newest product waits for it.
-        let (o_max, o_min) = if AVX512 {
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: `AVX512` is only set by `ice_pass_avx512`, which requires AVX-512F.
-            unsafe {
-                dot2_avx512(&w[1..], &e_max.x[k + 2..], &e_min.x[k + 2..])
-            }
-            #[cfg(not(target_arch = "x86_64"))]
-            unreachable!()
-        } else {
-            dot2(&w[1..], &e_max.x[k + 2..], &e_min.x[k + 2..])
-        };
+        let (o_max, o_min) = dot2(&w[1..], &e_max.x[k + 2..], &e_min.x[k + 2..]);
         let w0 = scale * w[0];
         e_max.grow(k, scale * o_max, w0, gamma);
         e_min.grow(k, scale * o_min, w0, gamma);
     }
-    let (s2_max, s2_min) = (est[0].sigma2, est[1].sigma2);
-    // A square out of range: overflowed (then it stays non-finite), or σ_max² underflowed
-    // below where σ_min² still has room.
+    condition_from_squares(est[0].sigma2, est[1].sigma2)
+}
+
+/// `σ_max / σ_min` from the pass's squared estimates; `None` when a square is out of
+/// range: overflowed (then it stays non-finite), or σ_max² underflowed below where σ_min²
+/// still has room.
+fn condition_from_squares(s2_max: f64, s2_min: f64) -> Option<f64> {
     if !(s2_max.is_finite() && s2_min.is_finite() && s2_max >= 1e-250) {
         return None;
     }
@@ -315,37 +290,6 @@ fn dot2(w: &[f64], a: &[f64], b: &[f64]) -> (f64, f64) {
     (ta, tb)
 }
 
-/// [`dot2`] in AVX-512 registers, the tail by a masked load.
-#[cfg(target_arch = "x86_64")]
-#[inline]
-#[target_feature(enable = "avx512f")]
-unsafe fn dot2_avx512(w: &[f64], a: &[f64], b: &[f64]) -> (f64, f64) {
-    use crate::avx512::{NB, mask};
-    use std::arch::x86_64::{
-        _mm512_add_pd, _mm512_fmadd_pd, _mm512_maskz_loadu_pd, _mm512_reduce_add_pd,
-        _mm512_setzero_pd,
-    };
-    let n = w.len().min(a.len()).min(b.len());
-    let (mut sa, mut sb) = ([_mm512_setzero_pd(); 2], [_mm512_setzero_pd(); 2]);
-    let mut i = 0;
-    let mut q = 0;
-    while i < n {
-        let m = mask(n - i);
-        // SAFETY: lanes at or past `n` are masked off; the others are inside all three.
-        unsafe {
-            let wv = _mm512_maskz_loadu_pd(m, w.as_ptr().add(i));
-            sa[q] = _mm512_fmadd_pd(wv, _mm512_maskz_loadu_pd(m, a.as_ptr().add(i)), sa[q]);
-            sb[q] = _mm512_fmadd_pd(wv, _mm512_maskz_loadu_pd(m, b.as_ptr().add(i)), sb[q]);
-        }
-        q ^= 1;
-        i += NB;
-    }
-    (
-        _mm512_reduce_add_pd(_mm512_add_pd(sa[0], sa[1])),
-        _mm512_reduce_add_pd(_mm512_add_pd(sb[0], sb[1])),
-    )
-}
-
 /// One ICE step: the unit `(c, s)` that maximises (`largest`) or minimises
 /// `(cγ + sα)² + s²σ²` and that extreme, the larger or smaller eigenvalue of the 2 × 2 form
 /// `[[γ², αγ], [αγ, α² + σ²]]`, given `σ²`. The smaller eigenvalue comes as
@@ -386,6 +330,147 @@ fn ice_extreme(sigma2: f64, alpha: f64, gamma: f64, largest: bool) -> (f64, f64,
             0.0
         };
         (-s, c, l_min)
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod ice_pair {
+    //! [`super::ice_pass`] with both extremes in the two lanes of one register, for
+    //! processors with AVX-512.
+    //!
+    //! Each step's recurrence (two square roots and a division) is a chain of ~100 cycles
+    //! that no arithmetic can shorten. Run as two scalar chains, their instructions and the
+    //! two dot products crowded the out-of-order window: 4.5 µs at n = 96, against 3.2 µs
+    //! for one chain alone. In lock step the two chains are one chain of two-lane
+    //! instructions, and the dot products of both vectors are one pass over `w`, four
+    //! entries per AVX-512 register: the vectors are stored interleaved, `[x_max(i),
+    //! x_min(i)]`. The arithmetic is the scalar pass's, lane by lane; only the dot
+    //! products sum in another order.
+
+    use std::arch::x86_64::{
+        __m128d, _mm_add_pd, _mm_and_pd, _mm_blend_pd, _mm_blendv_pd, _mm_cmpge_pd, _mm_cmpgt_pd,
+        _mm_cmplt_pd, _mm_cvtsd_f64, _mm_div_pd, _mm_loadu_pd, _mm_mul_pd, _mm_set1_pd,
+        _mm_setzero_pd, _mm_sqrt_pd, _mm_storeu_pd, _mm_sub_pd, _mm_unpackhi_pd, _mm256_add_pd,
+        _mm256_castpd256_pd128, _mm256_extractf128_pd, _mm512_add_pd, _mm512_castpd512_pd256,
+        _mm512_extractf64x4_pd, _mm512_fmadd_pd, _mm512_maskz_loadu_pd, _mm512_permutexvar_pd,
+        _mm512_set_epi64, _mm512_setzero_pd,
+    };
+
+    /// Lane 0: the largest singular value's estimate; lane 1: the smallest's.
+    #[target_feature(enable = "avx512f")]
+    pub(super) unsafe fn ice_pass(
+        l: faer::MatRef<'_, f64, usize, usize, faer::ContiguousFwd>,
+        scale: f64,
+        x: &mut [f64],
+    ) -> Option<f64> {
+        let n = l.nrows();
+        assert!(x.len() >= 2 * n);
+        let zero = _mm_setzero_pd();
+        let one = _mm_set1_pd(1.0);
+        let half_ = _mm_set1_pd(0.5);
+        let inf = _mm_set1_pd(f64::INFINITY);
+        let g0 = scale * l[(n - 1, n - 1)];
+        x[2 * (n - 1)] = 1.0;
+        x[2 * (n - 1) + 1] = 1.0;
+        let (mut mu, mut newest) = (one, one);
+        let mut sigma2 = _mm_set1_pd(g0 * g0);
+        for k in (0..n - 1).rev() {
+            let gamma = scale * l[(k, k)];
+            let w = &l.col(k).as_slice()[k + 1..];
+            // SAFETY: AVX-512F is enabled here; the pairs k + 2 .. n are inside `x`.
+            let older = unsafe { dot_pairs(&w[1..], &x[2 * (k + 2)..2 * n]) };
+            let w0 = _mm_set1_pd(scale * w[0]);
+            let g = _mm_set1_pd(gamma);
+            let alpha = _mm_add_pd(
+                _mm_mul_pd(mu, _mm_mul_pd(_mm_set1_pd(scale), older)),
+                _mm_mul_pd(w0, newest),
+            );
+            // ice_extreme, both lanes.
+            let a = _mm_mul_pd(g, g);
+            let d = _mm_add_pd(_mm_mul_pd(alpha, alpha), sigma2);
+            let b = _mm_mul_pd(alpha, g);
+            let half = _mm_mul_pd(half_, _mm_sub_pd(a, d));
+            let root = _mm_sqrt_pd(_mm_add_pd(_mm_mul_pd(half, half), _mm_mul_pd(b, b)));
+            let l_max = _mm_add_pd(_mm_mul_pd(half_, _mm_add_pd(a, d)), root);
+            let pos = _mm_cmpge_pd(half, zero);
+            let mut c = _mm_blendv_pd(b, _mm_add_pd(half, root), pos);
+            let mut s = _mm_blendv_pd(_mm_sub_pd(root, half), b, pos);
+            let norm2 = _mm_add_pd(_mm_mul_pd(c, c), _mm_mul_pd(s, s));
+            let valid = _mm_and_pd(_mm_cmpgt_pd(norm2, zero), _mm_cmplt_pd(norm2, inf));
+            let inv = _mm_div_pd(one, _mm_sqrt_pd(norm2));
+            c = _mm_blendv_pd(one, _mm_mul_pd(c, inv), valid);
+            s = _mm_blendv_pd(zero, _mm_mul_pd(s, inv), valid);
+            // Lane 1 takes the perpendicular (−s, c) and the smaller eigenvalue.
+            let c_out = _mm_blend_pd::<0b10>(c, _mm_sub_pd(zero, s));
+            let s_out = _mm_blend_pd::<0b10>(s, c);
+            let l_min = _mm_blendv_pd(
+                zero,
+                _mm_div_pd(_mm_mul_pd(a, sigma2), l_max),
+                _mm_cmpgt_pd(l_max, zero),
+            );
+            sigma2 = _mm_blend_pd::<0b10>(l_max, l_min);
+            newest = c_out;
+            let mu_new = _mm_mul_pd(mu, s_out);
+            let m = [
+                _mm_cvtsd_f64(mu_new),
+                _mm_cvtsd_f64(_mm_unpackhi_pd(mu_new, mu_new)),
+            ];
+            if m[0].abs() < 1e-150 || m[1].abs() < 1e-150 {
+                // Rare: fold μ into the lane's x̃ before it underflows (as the scalar pass).
+                let mut c_lanes = [0.0; 2];
+                // SAFETY: two f64 into a two-entry array.
+                unsafe { _mm_storeu_pd(c_lanes.as_mut_ptr(), c_out) };
+                let mut mu_lanes = m;
+                for lane in 0..2 {
+                    if m[lane].abs() < 1e-150 {
+                        for v in x[2 * (k + 1)..2 * n].iter_mut().skip(lane).step_by(2) {
+                            *v = if m[lane] == 0.0 { 0.0 } else { *v * m[lane] };
+                        }
+                        x[2 * k + lane] = c_lanes[lane];
+                        mu_lanes[lane] = 1.0;
+                    } else {
+                        x[2 * k + lane] = c_lanes[lane] / m[lane];
+                    }
+                }
+                // SAFETY: two f64 from a two-entry array.
+                mu = unsafe { _mm_loadu_pd(mu_lanes.as_ptr()) };
+            } else {
+                // SAFETY: pair k is inside `x`.
+                unsafe { _mm_storeu_pd(x.as_mut_ptr().add(2 * k), _mm_div_pd(c_out, mu_new)) };
+                mu = mu_new;
+            }
+        }
+        super::condition_from_squares(
+            _mm_cvtsd_f64(sigma2),
+            _mm_cvtsd_f64(_mm_unpackhi_pd(sigma2, sigma2)),
+        )
+    }
+
+    /// `[Σ w_i x_max(i), Σ w_i x_min(i)]` over `x = [x_max(0), x_min(0), x_max(1), …]`.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn dot_pairs(w: &[f64], x: &[f64]) -> __m128d {
+        let n = w.len().min(x.len() / 2);
+        // Entries 0, 0, 1, 1, 2, 2, 3, 3 of a four-entry load.
+        let dup = _mm512_set_epi64(3, 3, 2, 2, 1, 1, 0, 0);
+        let mut acc = [_mm512_setzero_pd(); 2];
+        let mut i = 0;
+        let mut q = 0;
+        while i < n {
+            let cnt = (n - i).min(4);
+            // SAFETY: lanes past the `cnt` entries left in `w` (pairs in `x`) are masked.
+            unsafe {
+                let wv = _mm512_maskz_loadu_pd(((1u16 << cnt) - 1) as u8, w.as_ptr().add(i));
+                let xv =
+                    _mm512_maskz_loadu_pd(((1u32 << (2 * cnt)) - 1) as u8, x.as_ptr().add(2 * i));
+                acc[q] = _mm512_fmadd_pd(_mm512_permutexvar_pd(dup, wv), xv, acc[q]);
+            }
+            q ^= 1;
+            i += 4;
+        }
+        let v = _mm512_add_pd(acc[0], acc[1]);
+        let h = _mm256_add_pd(_mm512_castpd512_pd256(v), _mm512_extractf64x4_pd::<1>(v));
+        _mm_add_pd(_mm256_castpd256_pd128(h), _mm256_extractf128_pd::<1>(h))
     }
 }
 
@@ -446,11 +531,11 @@ mod tests {
     fn ice_is_exact_on_diagonal_factors_and_a_lower_bound_close_to_cond2() {
         use rand::{Rng, SeedableRng};
         use rand_chacha::ChaCha8Rng;
-        let (mut xa, mut xb) = (vec![0.0; 128], vec![0.0; 128]);
+        let mut work = vec![0.0; 256];
         // Diagonal: the estimate is max|d| / min|d| exactly, in any order.
         let d = [3.0, -0.5, 7.0, 1e-3, 2.0];
         let l = Mat::<f64>::from_fn(5, 5, |i, j| if i == j { d[i] } else { 0.0 });
-        let est = triangular_condition_ice(l.as_ref(), &mut xa, &mut xb);
+        let est = triangular_condition_ice(l.as_ref(), &mut work);
         assert!((est - 7e3).abs() <= 1e-9 * 7e3, "{est}");
         // Scale invariant across the range of f64: the pass on huge or tiny entries is
         // repeated on L / max|L|.
@@ -458,10 +543,10 @@ mod tests {
             ((i * 7 + j * 3) % 11) as f64 - 5.0 + (i == j) as u8 as f64
         });
         let lr = factor_of_gram(&x);
-        let base = triangular_condition_ice(lr.as_ref(), &mut xa, &mut xb);
+        let base = triangular_condition_ice(lr.as_ref(), &mut work);
         for scale in [1e200, 1e-200, 1e300, 1e-300] {
             let ls = Mat::<f64>::from_fn(12, 12, |i, j| scale * lr[(i, j)]);
-            let e = triangular_condition_ice(ls.as_ref(), &mut xa, &mut xb);
+            let e = triangular_condition_ice(ls.as_ref(), &mut work);
             assert!(
                 (e - base).abs() <= 1e-12 * base,
                 "scale {scale:e}: {e} vs {base}"
@@ -471,7 +556,7 @@ mod tests {
         let mut ls = l.clone();
         ls[(2, 2)] = 0.0;
         assert_eq!(
-            triangular_condition_ice(ls.as_ref(), &mut xa, &mut xb),
+            triangular_condition_ice(ls.as_ref(), &mut work),
             f64::INFINITY
         );
         // Random Gram factors, well to badly conditioned (columns of X graded over up to
@@ -487,7 +572,7 @@ mod tests {
             });
             let l = factor_of_gram(&x);
             let (est, exact) = (
-                triangular_condition_ice(l.as_ref(), &mut xa, &mut xb),
+                triangular_condition_ice(l.as_ref(), &mut work),
                 exact_condition(l.as_ref()),
             );
             assert!(
@@ -499,7 +584,7 @@ mod tests {
         let h = Mat::<f64>::from_fn(8, 8, |i, j| 1.0 / (i + j + 1) as f64);
         let l = h.llt(faer::Side::Lower).unwrap().L().to_owned();
         let (est, exact) = (
-            triangular_condition_ice(l.as_ref(), &mut xa, &mut xb),
+            triangular_condition_ice(l.as_ref(), &mut work),
             exact_condition(l.as_ref()),
         );
         assert!(est <= exact * (1.0 + 1e-6), "Hilbert: {est} > {exact}");
@@ -518,9 +603,10 @@ mod tests {
             });
             let l = factor_of_gram(&x);
             let lc = l.as_ref().try_as_col_major().unwrap();
-            let (mut xa, mut xb) = (vec![0.0; n], vec![0.0; n]);
-            let fast = ice_pass(lc, 1.0, &mut xa, &mut xb).unwrap();
-            let portable = ice_pass_body::<false>(lc, 1.0, &mut xa, &mut xb).unwrap();
+            let mut work = vec![0.0; 2 * n];
+            let fast = ice_pass(lc, 1.0, &mut work).unwrap();
+            let (x_max, x_min) = work.split_at_mut(n);
+            let portable = ice_pass_scalar(lc, 1.0, x_max, x_min).unwrap();
             assert!(
                 (fast - portable).abs() <= 1e-10 * portable,
                 "n {n}: {fast} vs {portable}"

@@ -183,7 +183,7 @@ pub(crate) fn cholesky_solve(l: &[f64], mut rhs: MatMut<'_, f64>) {
 /// [`triangular_condition_ice`]).
 pub(crate) fn factor_condition(l: MatRef<'_, f64>) -> f64 {
     let n = l.nrows();
-    triangular_condition_ice(l, &mut vec![0.0; n], &mut vec![0.0; n])
+    triangular_condition_ice(l, &mut vec![0.0; 2 * n])
 }
 
 /// Regression windows per piece of work on the Gram path. Long data is cut into pieces of
