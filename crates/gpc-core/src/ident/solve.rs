@@ -325,10 +325,7 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
         if spec.remove_mean {
             // Window by window (rows of m), all outputs at once: a strided pass per output
             // is bound by its single running sum.
-            let mut mu = vec![0.0; m];
-            for row in rt.chunks_exact(m) {
-                mu.iter_mut().zip(row).for_each(|(s, v)| *s += v);
-            }
+            let mut mu = output_sums(&rt, m, |v| v);
             mu.iter_mut().for_each(|s| *s /= w);
             for row in rt.chunks_exact_mut(m) {
                 row.iter_mut().zip(&mu).for_each(|(v, s)| *v -= s);
@@ -356,18 +353,17 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
             gradient(&pieces[0], &mut grad_ext);
         }
         // δ solves (A + shift·I) δ = −(g + shift·θ), the gradient of the ridge objective.
-        let neg_grad = Mat::from_fn(n, m, |i, a| {
-            -(grad_ext[layout.regressors[i] + a * n_ext] + shift * theta[(i, a)])
-        });
-        let mut delta = neg_grad.clone();
-        cholesky_solve(&l_buf, delta.as_mut());
+        let neg_grad: Vec<f64> = (0..m)
+            .flat_map(|a| (0..n).map(move |i| (i, a)))
+            .map(|(i, a)| -(grad_ext[layout.regressors[i] + a * n_ext] + shift * theta[(i, a)]))
+            .collect();
+        let mut delta_buf = neg_grad.clone();
+        spd::cholesky_solve_in_place(&l_buf, n, &mut delta_buf);
+        let delta = MatRef::from_column_major_slice(&delta_buf, n, m);
         // RSS after the step from the residual before it (no cancellation):
         // ‖r + Φδ‖² = ‖r‖² + 2 gᵀδ + δᵀAδ, with Aδ = −(g + shift·θ) − shift·δ from the
         // solve itself, so A is not needed after its factorisation.
-        let mut rr = vec![0.0; m];
-        for row in rt.chunks_exact(m) {
-            rr.iter_mut().zip(row).for_each(|(s, v)| *s += v * v);
-        }
+        let rr = output_sums(&rt, m, |v| v * v);
         for a in 0..m {
             let rr = rr[a];
             let g = &grad_ext[a * n_ext..(a + 1) * n_ext];
@@ -375,16 +371,16 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
             for ((&e, d), ng) in layout
                 .regressors
                 .iter()
-                .zip(delta.col_as_slice(a))
-                .zip(neg_grad.col_as_slice(a))
+                .zip(&delta_buf[a * n..(a + 1) * n])
+                .zip(&neg_grad[a * n..(a + 1) * n])
             {
                 gd += g[e] * d;
                 dgd += d * (ng - shift * d);
             }
             rss[a] = (rr + 2.0 * gd + dgd).max(0.0);
         }
-        let step = frobenius(delta.as_ref());
-        theta += &delta;
+        let step = frobenius(delta);
+        theta += delta;
         // Refinement must contract; if it does not, the Gram is too ill-conditioned.
         if step > 0.5 * last_step {
             return None;
@@ -407,6 +403,26 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
         windows,
         weight: w,
     })
+}
+
+/// `Σ_k f(r[k·m + a])` per output `a` of a window-major residual, with eight partial
+/// sums per output: one running sum per output is bound by the add latency (~0.5 µs for
+/// the report size's 392 windows, twice per refinement step).
+fn output_sums(r: &[f64], m: usize, f: impl Fn(f64) -> f64) -> Vec<f64> {
+    let lanes = 8 * m;
+    let mut acc = vec![0.0; lanes];
+    let mut chunks = r.chunks_exact(lanes);
+    for chunk in &mut chunks {
+        acc.iter_mut().zip(chunk).for_each(|(s, &v)| *s += f(v));
+    }
+    let mut out = vec![0.0; m];
+    for (j, s) in acc.iter().enumerate() {
+        out[j % m] += s;
+    }
+    for row in chunks.remainder().chunks_exact(m) {
+        out.iter_mut().zip(row).for_each(|(s, &v)| *s += f(v));
+    }
+    out
 }
 
 /// `c = ȳ − θᵀ φ̄` per output.
