@@ -228,6 +228,8 @@ mod x86 {
     const W: usize = 8;
     /// Outputs per pass (residual and gradient).
     const A_MAX: usize = 3;
+    /// 8-entry chunks of the gradient per pass: 7 × 3 = 21 accumulators.
+    const CHUNKS_MAX: usize = 7;
 
     #[target_feature(enable = "avx512f")]
     pub(super) unsafe fn residual(
@@ -334,33 +336,25 @@ mod x86 {
         let mut a0 = 0;
         while a0 < m {
             let outputs = (m - a0).min(A_MAX);
+            // Chunks split evenly over as few passes as the registers allow (13 as 7, 6):
+            // each pass reloads the residual's broadcasts.
+            let passes = chunks.div_ceil(CHUNKS_MAX);
             let mut c0 = 0;
-            while c0 < chunks {
-                // Passes of four chunks; a lone last chunk joins the pass before it.
-                let take = if chunks - c0 == 5 {
-                    5
-                } else {
-                    (chunks - c0).min(4)
-                };
+            for pass in 0..passes {
+                let take = (chunks - c0).div_ceil(passes - pass);
                 // SAFETY: the caller's bounds.
                 unsafe {
-                    match (outputs, take) {
-                        (1, 1) => gradient_pass::<1, 1>(z, nc, n_ext, r, m, out, a0, c0),
-                        (1, 2) => gradient_pass::<1, 2>(z, nc, n_ext, r, m, out, a0, c0),
-                        (1, 3) => gradient_pass::<1, 3>(z, nc, n_ext, r, m, out, a0, c0),
-                        (1, 4) => gradient_pass::<1, 4>(z, nc, n_ext, r, m, out, a0, c0),
-                        (1, _) => gradient_pass::<1, 5>(z, nc, n_ext, r, m, out, a0, c0),
-                        (2, 1) => gradient_pass::<2, 1>(z, nc, n_ext, r, m, out, a0, c0),
-                        (2, 2) => gradient_pass::<2, 2>(z, nc, n_ext, r, m, out, a0, c0),
-                        (2, 3) => gradient_pass::<2, 3>(z, nc, n_ext, r, m, out, a0, c0),
-                        (2, 4) => gradient_pass::<2, 4>(z, nc, n_ext, r, m, out, a0, c0),
-                        (2, _) => gradient_pass::<2, 5>(z, nc, n_ext, r, m, out, a0, c0),
-                        (_, 1) => gradient_pass::<3, 1>(z, nc, n_ext, r, m, out, a0, c0),
-                        (_, 2) => gradient_pass::<3, 2>(z, nc, n_ext, r, m, out, a0, c0),
-                        (_, 3) => gradient_pass::<3, 3>(z, nc, n_ext, r, m, out, a0, c0),
-                        (_, 4) => gradient_pass::<3, 4>(z, nc, n_ext, r, m, out, a0, c0),
-                        (_, _) => gradient_pass::<3, 5>(z, nc, n_ext, r, m, out, a0, c0),
+                    macro_rules! pass {
+                        ($($e:literal),*) => {
+                            match (outputs, take) {
+                                $( (1, $e) => gradient_pass::<1, $e>(z, nc, n_ext, r, m, out, a0, c0),
+                                   (2, $e) => gradient_pass::<2, $e>(z, nc, n_ext, r, m, out, a0, c0), )*
+                                $( (_, $e) => gradient_pass::<3, $e>(z, nc, n_ext, r, m, out, a0, c0), )*
+                                _ => unreachable!("at most {CHUNKS_MAX} chunks per pass"),
+                            }
+                        };
                     }
+                    pass!(1, 2, 3, 4, 5, 6, 7);
                 }
                 c0 += take;
             }
