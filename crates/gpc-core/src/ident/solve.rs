@@ -59,9 +59,9 @@ pub(crate) fn solve(
 pub(crate) struct NormalEquations {
     /// `n_V × n_V` regressor Gram (centred if mean removal), without ridge, column-major in
     /// a buffer from [`scratch::take`]. Its lower triangle is always valid; the strict
-    /// upper triangle is only where the extended Gram has it (the streaming accumulator's
-    /// full one), not from [`gram::accumulate`], which writes only what the lower triangle
-    /// and the targets need.
+    /// upper triangle only without `lower_only` and where the extended Gram has it (the
+    /// streaming accumulator's full one), not from [`gram::accumulate`], which writes only
+    /// what the lower triangle and the targets need.
     pub a: Vec<f64>,
     /// `n_V × m` regressor–target cross products.
     pub b: Mat<f64>,
@@ -83,12 +83,17 @@ impl NormalEquations {
 }
 
 /// Extracts the regression normal equations from an extended Gram and its window sums.
+///
+/// With `lower_only`, only the lower triangle of the regressor Gram is gathered (each
+/// column from its diagonal down), which is all the Cholesky factorisation reads: half the
+/// copy of a matrix that does not fit in L1. The streaming solver needs all of it.
 pub(crate) fn normal_equations(
     layout: &Layout,
     gram: MatRef<'_, f64>,
     sums: &[f64],
     weight: f64,
     centre: bool,
+    lower_only: bool,
 ) -> NormalEquations {
     let reg = &layout.regressors;
     let tgt = &layout.targets;
@@ -98,14 +103,16 @@ pub(crate) fn normal_equations(
     let n = reg.len();
     // Column by column, each a few slice copies (one per run of consecutive extended
     // indices), then the centring as one pass.
-    let gather = |src: &[f64], dst: &mut [f64], shift: f64| {
+    // Rows `from..` of one column: the parts of the runs at or below `from`.
+    let gather = |src: &[f64], dst: &mut [f64], shift: f64, from: usize| {
         let mut pos = 0;
         for &(start, len) in &layout.regressor_runs {
-            dst[pos..pos + len].copy_from_slice(&src[start..start + len]);
+            let skip = from.saturating_sub(pos).min(len);
+            dst[pos + skip..pos + len].copy_from_slice(&src[start + skip..start + len]);
             pos += len;
         }
         if centre {
-            for (d, mu) in dst.iter_mut().zip(&reg_mean) {
+            for (d, mu) in dst[from..].iter_mut().zip(&reg_mean[from..]) {
                 *d -= shift * mu;
             }
         }
@@ -118,11 +125,16 @@ pub(crate) fn normal_equations(
     };
     let mut a = scratch::take(n * n);
     for (j, (&ej, dst)) in reg.iter().zip(a.chunks_exact_mut(n.max(1))).enumerate() {
-        gather(column(ej), dst, weight * reg_mean[j]);
+        gather(
+            column(ej),
+            dst,
+            weight * reg_mean[j],
+            if lower_only { j } else { 0 },
+        );
     }
     let mut b = Mat::<f64>::zeros(n, tgt.len());
     for (t, &et) in tgt.iter().enumerate() {
-        gather(column(et), b.col_as_slice_mut(t), weight * tgt_mean[t]);
+        gather(column(et), b.col_as_slice_mut(t), weight * tgt_mean[t], 0);
     }
     let yy: Vec<f64> = tgt
         .iter()
@@ -260,6 +272,7 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
         &sums,
         w,
         spec.remove_mean,
+        true,
     );
     scratch::give(g);
     let n = layout.regressors.len();
