@@ -226,6 +226,8 @@ mod x86 {
     /// Windows per residual block: 8 × 3 outputs = 24 accumulators, summed by three
     /// transposing add trees.
     const W: usize = 8;
+    /// A block's accumulators rounded up to whole add trees of eight.
+    const FLAT: usize = (W * A_MAX).div_ceil(NB) * NB;
     /// Outputs per pass (residual and gradient).
     const A_MAX: usize = 3;
     /// 8-entry chunks of the gradient per pass: 7 × 3 = 21 accumulators.
@@ -304,13 +306,13 @@ mod x86 {
                     }
                 }
             }
-            let mut flat = [_mm512_setzero_pd(); W * A_MAX];
+            let mut flat = [_mm512_setzero_pd(); FLAT];
             for w in 0..W {
                 for a in 0..A {
                     flat[w * A + a] = acc[w][a];
                 }
             }
-            let mut sums = [0.0; W * A_MAX];
+            let mut sums = [0.0; FLAT];
             for h in 0..(W * A).div_ceil(NB) {
                 let v = sum_lanes(std::array::from_fn(|i| flat[h * NB + i]));
                 unsafe { _mm512_storeu_pd(sums.as_mut_ptr().add(h * NB), v) };
