@@ -333,6 +333,27 @@ fn ice_extreme(sigma2: f64, alpha: f64, gamma: f64, largest: bool) -> (f64, f64,
     }
 }
 
+/// `Σ_k f(v[k·m + j])` for each `j < m` of interleaved data (`m` channels per record),
+/// with eight partial sums per channel. One running sum per channel, kept in memory, is
+/// bound by the add and store-forwarding latency (~10 cycles a record): the report-size
+/// window sums took ~2 µs that way, the refinement's residual sums ~0.5 µs each.
+pub(crate) fn interleaved_sums(v: &[f64], m: usize, f: impl Fn(f64) -> f64) -> Vec<f64> {
+    let lanes = 8 * m;
+    let mut acc = vec![0.0; lanes];
+    let mut chunks = v.chunks_exact(lanes.max(1));
+    for chunk in &mut chunks {
+        acc.iter_mut().zip(chunk).for_each(|(s, &x)| *s += f(x));
+    }
+    let mut out = vec![0.0; m];
+    for (j, s) in acc.iter().enumerate() {
+        out[j % m] += s;
+    }
+    for row in chunks.remainder().chunks_exact(m.max(1)) {
+        out.iter_mut().zip(row).for_each(|(s, &x)| *s += f(x));
+    }
+    out
+}
+
 #[cfg(target_arch = "x86_64")]
 mod ice_pair {
     //! [`super::ice_pass`] with both extremes in the two lanes of one register, for
@@ -611,6 +632,25 @@ mod tests {
                 (fast - portable).abs() <= 1e-10 * portable,
                 "n {n}: {fast} vs {portable}"
             );
+        }
+    }
+
+    /// Interleaved sums against one plain sum per channel, for channel counts and lengths
+    /// around the eight-record chunk.
+    #[test]
+    fn interleaved_sums_equal_plain_sums() {
+        for m in 1..=6 {
+            for records in [0, 1, 7, 8, 9, 50] {
+                let v = test_values(m * records, m + records);
+                let got = interleaved_sums(&v, m, |x| x * x);
+                for j in 0..m {
+                    let plain: f64 = v.iter().skip(j).step_by(m).map(|x| x * x).sum();
+                    assert!(
+                        (got[j] - plain).abs() <= 1e-15 * (1.0 + plain),
+                        "m {m} n {records}"
+                    );
+                }
+            }
         }
     }
 }

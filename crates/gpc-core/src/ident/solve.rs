@@ -7,7 +7,9 @@ use super::residual::{gradient as window_gradient, residual as window_residual};
 use super::scratch;
 use super::spec::{ArxSpec, Layout, LstsqMethod, SolverUsed};
 use crate::error::{Channel, IdentificationError};
-use crate::linalg::{frobenius, inv_norm1_estimate, norm1, triangular_condition_ice};
+use crate::linalg::{
+    frobenius, interleaved_sums, inv_norm1_estimate, norm1, triangular_condition_ice,
+};
 use crate::spd;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::householder::{
@@ -338,7 +340,7 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
         if spec.remove_mean {
             // Window by window (rows of m), all outputs at once: a strided pass per output
             // is bound by its single running sum.
-            let mut mu = output_sums(&rt, m, |v| v);
+            let mut mu = interleaved_sums(&rt, m, |v| v);
             mu.iter_mut().for_each(|s| *s /= w);
             for row in rt.chunks_exact_mut(m) {
                 row.iter_mut().zip(&mu).for_each(|(v, s)| *v -= s);
@@ -376,7 +378,7 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
         // RSS after the step from the residual before it (no cancellation):
         // ‖r + Φδ‖² = ‖r‖² + 2 gᵀδ + δᵀAδ, with Aδ = −(g + shift·θ) − shift·δ from the
         // solve itself, so A is not needed after its factorisation.
-        let rr = output_sums(&rt, m, |v| v * v);
+        let rr = interleaved_sums(&rt, m, |v| v * v);
         for a in 0..m {
             let rr = rr[a];
             let g = &grad_ext[a * n_ext..(a + 1) * n_ext];
@@ -416,26 +418,6 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
         windows,
         weight: w,
     })
-}
-
-/// `Σ_k f(r[k·m + a])` per output `a` of a window-major residual, with eight partial
-/// sums per output: one running sum per output is bound by the add latency (~0.5 µs for
-/// the report size's 392 windows, twice per refinement step).
-fn output_sums(r: &[f64], m: usize, f: impl Fn(f64) -> f64) -> Vec<f64> {
-    let lanes = 8 * m;
-    let mut acc = vec![0.0; lanes];
-    let mut chunks = r.chunks_exact(lanes);
-    for chunk in &mut chunks {
-        acc.iter_mut().zip(chunk).for_each(|(s, &v)| *s += f(v));
-    }
-    let mut out = vec![0.0; m];
-    for (j, s) in acc.iter().enumerate() {
-        out[j % m] += s;
-    }
-    for row in chunks.remainder().chunks_exact(m) {
-        out.iter_mut().zip(row).for_each(|(s, &v)| *s += f(v));
-    }
-    out
 }
 
 /// `c = ȳ − θᵀ φ̄` per output.
