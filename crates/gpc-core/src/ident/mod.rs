@@ -67,14 +67,17 @@ pub(crate) fn assemble(
     let mut beta = LagBlocks::zeros(m, rc, p + 1);
     let mut gamma = LagBlocks::zeros(m, rd, if rd > 0 { p + 1 } else { 0 });
     let mut eta = LagBlocks::zeros(m, nw, if nw > 0 { p } else { 0 });
-    let mut offset = vec![0.0; m];
-    for a in 0..m {
-        let sy = scale[y0 + a];
-        let mut off = mean[y0 + a] + sy * sol.intercept[a];
-        for (j, &e) in layout.regressors.iter().enumerate() {
-            let (lag, c) = layout.lag_channel(e);
-            let coef = sy * sol.theta[(j, a)] / scale[c];
-            off -= coef * mean[c];
+    // Regressor by regressor, its (lag, channel) found once (an integer division) and its
+    // scale's inverse once: a power of two, so the product equals the quotient exactly.
+    let mut off: Vec<f64> = (0..m)
+        .map(|a| mean[y0 + a] + scale[y0 + a] * sol.intercept[a])
+        .collect();
+    for (j, &e) in layout.regressors.iter().enumerate() {
+        let (lag, c) = layout.lag_channel(e);
+        let inv_scale = 1.0 / scale[c];
+        for a in 0..m {
+            let coef = scale[y0 + a] * sol.theta[(j, a)] * inv_scale;
+            off[a] -= coef * mean[c];
             if c < rc {
                 beta.block_mut(lag)[(a, c)] = coef;
             } else if c < y0 {
@@ -85,8 +88,8 @@ pub(crate) fn assemble(
                 eta.block_mut(lag - 1)[(a, c - y0 - m)] = coef;
             }
         }
-        offset[a] = if spec.remove_mean { off } else { 0.0 };
     }
+    let offset = if spec.remove_mean { off } else { vec![0.0; m] };
     let weight = sol.weight;
     let residual_rms = (0..m)
         .map(|a| scale[y0 + a] * (sol.rss[a] / weight).sqrt())
