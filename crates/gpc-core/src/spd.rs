@@ -13,9 +13,11 @@
 //! 8-row chunk of a column:
 //!
 //! - the factorisation is left-looking: each block column takes the update from all the
-//!   columns left of it, summed in registers (one read and one write per entry: a
+//!   columns left of it, summed in registers three 8-row chunks at a time (24
+//!   accumulators share each broadcast of the factor; one read and one write per entry: a
 //!   right-looking version, which rewrites the trailing matrix after every panel, was
-//!   30 % slower), then its diagonal block is factored and the rows below it solved;
+//!   30 % slower), its diagonal block is factored in registers (a lane broadcast gives each
+//!   pivot) and the rows below it are solved while still in registers;
 //! - the solves sweep `L y = b` forward by blocks (diagonal block, then a rank-8 update of
 //!   the rows below) and `Lᵀ x = y` backward (dot products of `L`'s contiguous columns
 //!   with the solved part, summed by one transposing add tree, then the diagonal block).
@@ -23,9 +25,8 @@
 //!   the right-hand side in one register: each column costs one lane broadcast and one
 //!   FMA on the critical path, the columns being pre-scaled by the reciprocal pivots.
 //!
-//! Measured in isolation at n = 96: factorisation 8.4 µs against faer's 16 µs; both
-//! sweeps for three right-hand sides 2.9 µs against 6.0 µs. A fit at the report size went
-//! from 80 to 67 µs.
+//! Measured in isolation at n = 96 (copy of the input excluded): factorisation 7.2 µs
+//! against faer's 15.4 µs; both sweeps for three right-hand sides 2.8 µs against 5.9 µs.
 //!
 //! Layout: `n × n` column-major with leading dimension `n`; only the lower triangle is
 //! read. The factor overwrites it; the strict upper triangle is left unspecified (nothing
