@@ -39,7 +39,7 @@ pub(crate) fn residual(
 ) {
     let windows = out.len() / m;
     assert!(theta.len() == n_ext * m && out.len() == windows * m);
-    assert!(windows == 0 || z.len() >= (windows - 1) * nc + n_ext);
+    assert_windows_inside(z, nc, n_ext, windows);
     #[cfg(target_arch = "x86_64")]
     if crate::avx512::available() {
         // SAFETY: the processor has AVX-512F, and the bounds were asserted above.
@@ -47,6 +47,12 @@ pub(crate) fn residual(
         return;
     }
     residual_portable(z, nc, n_ext, theta, m, out);
+}
+
+/// The last of `windows` regressor slices (`n_ext` samples from `k·n_c`) ends inside `z`:
+/// the bound the kernels' unchecked loads rely on.
+fn assert_windows_inside(z: &[f64], nc: usize, n_ext: usize, windows: usize) {
+    assert!(windows == 0 || z.len() >= (windows - 1) * nc + n_ext);
 }
 
 /// [`residual`] with pulp's instruction sets (up to AVX2), where AVX-512 is absent.
@@ -181,7 +187,7 @@ fn residual_block<S: Simd, const W: usize, const A: usize>(
 pub(crate) fn gradient(z: &[f64], nc: usize, n_ext: usize, r: &[f64], m: usize, out: &mut [f64]) {
     let windows = r.len() / m;
     assert!(out.len() == n_ext * m && r.len() == windows * m);
-    assert!(windows == 0 || z.len() >= (windows - 1) * nc + n_ext);
+    assert_windows_inside(z, nc, n_ext, windows);
     #[cfg(target_arch = "x86_64")]
     if crate::avx512::available() {
         // SAFETY: the processor has AVX-512F, and the bounds were asserted above.
