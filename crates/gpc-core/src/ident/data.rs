@@ -378,46 +378,46 @@ pub(crate) fn prepare(
     // Blocks of rows, so that each source column is read in order while the block of the
     // interleaved buffer being written stays in L1.
     const BLOCK: usize = 256;
+    // Powers of two: multiplying by the inverse is exact.
+    let inv: Vec<f64> = scale.iter().map(|s| 1.0 / s).collect();
     for exp in experiments {
         let seg = &mut z[start * nc..(start + exp.len()) * nc];
         // Contiguous source columns (the usual case) are interleaved eight channels and
         // eight samples at a time by a register transpose where AVX-512 is present.
-        let contiguous: Option<Vec<&[f64]>> = source_columns(layout, exp)
-            .map(|col| col.try_as_col_major().map(|c| c.as_slice()))
-            .collect();
         #[cfg(target_arch = "x86_64")]
-        if let Some(cols) = contiguous.as_deref()
-            && crate::avx512::available()
-        {
-            let inv: Vec<f64> = scale.iter().map(|s| 1.0 / s).collect();
-            for (b, chunk) in seg.chunks_mut(BLOCK * nc).enumerate() {
-                let k0 = b * BLOCK;
+        let fast: Option<Vec<&[f64]>> = if crate::avx512::available() {
+            source_columns(layout, exp)
+                .map(|col| col.try_as_col_major().map(|c| c.as_slice()))
+                .collect()
+        } else {
+            None
+        };
+        for (b, chunk) in seg.chunks_mut(BLOCK * nc).enumerate() {
+            let k0 = b * BLOCK;
+            #[cfg(target_arch = "x86_64")]
+            let done = if let Some(cols) = fast.as_deref() {
                 // SAFETY: AVX-512F is present; every column holds exp.len() samples and
                 // `chunk` holds whole samples of n_c channels.
                 unsafe { x86::interleave(cols, &mean, &inv, k0, nc, chunk) };
-                if mc > 0 {
-                    write_couplings(layout, exp, &mean, &scale, k0, nc, chunk);
-                }
-            }
-            segments.push((start, exp.len()));
-            start += exp.len();
-            continue;
-        }
-        let _ = contiguous;
-        for (b, chunk) in seg.chunks_mut(BLOCK * nc).enumerate() {
-            let k0 = b * BLOCK;
-            for (c, col) in source_columns(layout, exp).enumerate() {
-                // A power of two: multiplying by its inverse is exact.
-                let (mu, s) = (mean[c], 1.0 / scale[c]);
-                let col = col.subrows(k0, chunk.len() / nc);
-                let slots = chunk.chunks_exact_mut(nc);
-                match col.try_as_col_major() {
-                    Some(col) => slots
-                        .zip(col.as_slice())
-                        .for_each(|(slot, v)| slot[c] = (v - mu) * s),
-                    None => slots
-                        .zip(col.iter())
-                        .for_each(|(slot, v)| slot[c] = (v - mu) * s),
+                true
+            } else {
+                false
+            };
+            #[cfg(not(target_arch = "x86_64"))]
+            let done = false;
+            if !done {
+                for (c, col) in source_columns(layout, exp).enumerate() {
+                    let (mu, s) = (mean[c], inv[c]);
+                    let col = col.subrows(k0, chunk.len() / nc);
+                    let slots = chunk.chunks_exact_mut(nc);
+                    match col.try_as_col_major() {
+                        Some(col) => slots
+                            .zip(col.as_slice())
+                            .for_each(|(slot, v)| slot[c] = (v - mu) * s),
+                        None => slots
+                            .zip(col.iter())
+                            .for_each(|(slot, v)| slot[c] = (v - mu) * s),
+                    }
                 }
             }
             if mc > 0 {
