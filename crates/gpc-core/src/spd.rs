@@ -51,30 +51,57 @@ pub(crate) struct NotPositiveDefinite {
     pub column: usize,
 }
 
-/// Overwrites the lower triangle of `a` (`n × n` column-major) with the Cholesky factor of
-/// `a + shift·I`; the strict upper triangle is left unspecified.
+/// Factors the leading `n × n` block of `a` (`rows × n`, `rows ≥ n`, unit row stride) in
+/// place: its lower triangle becomes the Cholesky factor `L` of `A + shift·I`, and the
+/// `rows − n` rows below it, `B`, become `B L⁻ᵀ`. The strict upper triangle is left
+/// unspecified.
+///
+/// Rows below are how right-hand sides come out forward-solved with the factorisation:
+/// with `B = bᵀ`, the last rows hold `(L⁻¹ b)ᵀ`, and only the backward sweep
+/// ([`solve_lower_transpose_in_place`]) is left. The left-looking kernel treats them as
+/// more rows of each block column, at a fraction of a separate sweep's latency.
 pub(crate) fn cholesky_in_place_shifted(
-    a: &mut [f64],
-    n: usize,
+    mut a: MatMut<'_, f64>,
     shift: f64,
 ) -> Result<(), NotPositiveDefinite> {
-    assert_eq!(a.len(), n * n, "cholesky: buffer is not n × n");
+    let (rows, n) = (a.nrows(), a.ncols());
+    assert!(
+        rows >= n && (a.row_stride() == 1 || rows <= 1),
+        "cholesky: bad layout"
+    );
     for i in 0..n {
-        a[i * n + i] += shift;
+        a[(i, i)] += shift;
     }
     #[cfg(target_arch = "x86_64")]
-    if crate::avx512::available() {
-        // SAFETY: the processor has AVX-512F (checked at run time) and `a` is n × n.
-        unsafe { x86::cholesky(a, n)? };
+    if crate::avx512::available() && n > 0 {
+        let ld = a.col_stride() as usize;
+        // SAFETY: the processor has AVX-512F (checked at run time); `a` is rows × n with
+        // unit row stride and column stride `ld` (checked above).
+        unsafe { x86::cholesky(a.as_ptr_mut(), ld, rows, n)? };
         return Ok(());
     }
-    faer_cholesky(a, n)
+    faer_cholesky(a)
 }
 
 /// Solves `L Lᵀ x = b` in place for the `k = b.len() / n` columns of `b` (`n × k`
-/// column-major), `l` being a factor from [`cholesky_in_place_shifted`].
-pub(crate) fn cholesky_solve_in_place(l: &[f64], n: usize, b: &mut [f64]) {
-    assert_eq!(l.len(), n * n, "cholesky_solve: factor is not n × n");
+/// column-major), `l` (`n × n`, unit row stride) being a factor from
+/// [`cholesky_in_place_shifted`].
+pub(crate) fn cholesky_solve_in_place(l: MatRef<'_, f64>, b: &mut [f64]) {
+    solve(l, b, true);
+}
+
+/// Solves `Lᵀ x = b` in place, the backward sweep of [`cholesky_solve_in_place`]: for
+/// right-hand sides that came out of the factorisation forward-solved.
+pub(crate) fn solve_lower_transpose_in_place(l: MatRef<'_, f64>, b: &mut [f64]) {
+    solve(l, b, false);
+}
+
+fn solve(l: MatRef<'_, f64>, b: &mut [f64], forward: bool) {
+    let n = l.nrows();
+    assert!(
+        l.ncols() == n && (l.row_stride() == 1 || n <= 1),
+        "cholesky_solve: factor is not n × n"
+    );
     if n == 0 {
         return;
     }
@@ -85,19 +112,24 @@ pub(crate) fn cholesky_solve_in_place(l: &[f64], n: usize, b: &mut [f64]) {
     );
     #[cfg(target_arch = "x86_64")]
     if crate::avx512::available() {
+        let (lp, ld) = (l.as_ptr(), l.col_stride() as usize);
         // SAFETY: AVX-512F is present (checked at run time); the shapes were checked above.
         unsafe {
-            x86::solve_lower(l, n, b);
-            x86::solve_lower_transpose(l, n, b);
+            if forward {
+                x86::solve_lower(lp, ld, n, b);
+            }
+            x86::solve_lower_transpose(lp, ld, n, b);
         }
         return;
     }
-    faer_solve(l, n, b);
+    faer_solve(l, b, forward);
 }
 
-/// faer's blocked Cholesky, with block sizes for `n` ≈ 100.
-fn faer_cholesky(a: &mut [f64], n: usize) -> Result<(), NotPositiveDefinite> {
-    let mut l = MatMut::from_column_major_slice_mut(a, n, n);
+/// faer's blocked Cholesky, with block sizes for `n` ≈ 100, and the solve of the rows
+/// below.
+fn faer_cholesky(a: MatMut<'_, f64>) -> Result<(), NotPositiveDefinite> {
+    let n = a.ncols();
+    let (mut l, below) = a.split_at_row_mut(n);
     // Smaller blocks than faer's defaults (64/128) factor the report-size Gram about 10 %
     // faster and change nothing for large n.
     let params = LltParams {
@@ -113,26 +145,31 @@ fn faer_cholesky(a: &mut [f64], n: usize) -> Result<(), NotPositiveDefinite> {
         MemStack::new(&mut mem),
         params.into(),
     )
-    .map(|_| ())
     .map_err(|e| match e {
         faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot { index } => {
             NotPositiveDefinite { column: index }
         }
-    })
+    })?;
+    // B ← B L⁻ᵀ, i.e. L Bᵀ ← Bᵀ.
+    solve_lower_triangular_in_place(l.as_ref(), below.transpose_mut(), Par::Seq);
+    Ok(())
 }
 
-fn faer_solve(l: &[f64], n: usize, b: &mut [f64]) {
-    let l = MatRef::from_column_major_slice(l, n, n);
+fn faer_solve(l: MatRef<'_, f64>, b: &mut [f64], forward: bool) {
+    let n = l.nrows();
     let k = b.len() / n;
     let mut rhs = MatMut::from_column_major_slice_mut(b, n, k);
-    solve_lower_triangular_in_place(l, rhs.rb_mut(), Par::Seq);
+    if forward {
+        solve_lower_triangular_in_place(l, rhs.rb_mut(), Par::Seq);
+    }
     solve_upper_triangular_in_place(l.transpose(), rhs, Par::Seq);
 }
 
 #[cfg(target_arch = "x86_64")]
 mod x86 {
-    //! The AVX-512 kernels. Every function requires AVX-512F and `n × n` (`n × k`) buffers;
-    //! the callers check both. Row chunks of 8 that run past `n` use masked loads and
+    //! The AVX-512 kernels. Every function requires AVX-512F and matrices of the shapes it
+    //! names, column-major with unit row stride: entry `(i, j)` at `i + j·ld`; the
+    //! callers check both. Row chunks of 8 that run past the last row use masked loads and
     //! stores, which touch no memory in their masked-off lanes.
 
     use super::NotPositiveDefinite;
@@ -151,24 +188,31 @@ mod x86 {
     /// it, accumulated in registers over the whole sum (one read and one write of each
     /// entry), then its diagonal block is factored and the rows below it are solved with
     /// that block while still in registers.
+    ///
+    /// `p` is `rows × n` (`rows ≥ n`) with leading dimension `ld`: the rows below the
+    /// `n`-th are more rows of every block column, so they come out as `B L⁻ᵀ`.
     #[target_feature(enable = "avx512f")]
-    pub(super) unsafe fn cholesky(a: &mut [f64], n: usize) -> Result<(), NotPositiveDefinite> {
-        debug_assert_eq!(a.len(), n * n);
-        let p = a.as_mut_ptr();
+    pub(super) unsafe fn cholesky(
+        p: *mut f64,
+        ld: usize,
+        rows: usize,
+        n: usize,
+    ) -> Result<(), NotPositiveDefinite> {
+        let m = Dims { ld, rows };
         let mut k0 = 0;
         while k0 < n {
             let kb = NB.min(n - k0);
-            // SAFETY: k0 + kb ≤ n and `a` is n × n.
+            // SAFETY: k0 + kb ≤ n ≤ rows, the caller's bounds.
             unsafe {
                 match kb {
-                    8 => block_column::<8>(p, n, k0)?,
-                    7 => block_column::<7>(p, n, k0)?,
-                    6 => block_column::<6>(p, n, k0)?,
-                    5 => block_column::<5>(p, n, k0)?,
-                    4 => block_column::<4>(p, n, k0)?,
-                    3 => block_column::<3>(p, n, k0)?,
-                    2 => block_column::<2>(p, n, k0)?,
-                    _ => block_column::<1>(p, n, k0)?,
+                    8 => block_column::<8>(p, m, k0)?,
+                    7 => block_column::<7>(p, m, k0)?,
+                    6 => block_column::<6>(p, m, k0)?,
+                    5 => block_column::<5>(p, m, k0)?,
+                    4 => block_column::<4>(p, m, k0)?,
+                    3 => block_column::<3>(p, m, k0)?,
+                    2 => block_column::<2>(p, m, k0)?,
+                    _ => block_column::<1>(p, m, k0)?,
                 }
             }
             k0 += kb;
@@ -176,21 +220,31 @@ mod x86 {
         Ok(())
     }
 
+    /// The row count and leading dimension of the matrix a kernel works on.
+    #[derive(Clone, Copy)]
+    struct Dims {
+        ld: usize,
+        rows: usize,
+    }
+
     /// Columns `k0..k0 + Q` of the factor.
     #[inline]
     #[target_feature(enable = "avx512f")]
     unsafe fn block_column<const Q: usize>(
         p: *mut f64,
-        n: usize,
+        dims: Dims,
         k0: usize,
     ) -> Result<(), NotPositiveDefinite> {
-        // SAFETY (all pointer arithmetic below): every index is i + j·n with i, j < n;
-        // vector accesses start at such an index and are masked to rows < n.
-        let at = |i: usize, j: usize| unsafe { p.add(i + j * n) };
+        let Dims { ld, rows } = dims;
+        // SAFETY (all pointer arithmetic below): every index is i + j·ld with i < rows
+        // and j < n; vector accesses start at such an index and are masked to i < rows.
+        let at = |i: usize, j: usize| unsafe { p.add(i + j * ld) };
         // The diagonal block's rows and the two chunks below it in one pass (the entries
-        // above the diagonal it also computes are never read).
-        let first = (n - k0).div_ceil(NB).min(ROW_CHUNKS);
-        let mut acc = unsafe { updated_rows::<Q>(p, n, k0, k0, first) };
+        // above the diagonal it also computes are never read). Lanes below the block in
+        // its chunk (a last, narrow block) are factored along: the in-register
+        // elimination applies `L₁₁⁻ᵀ` to them too.
+        let first = (rows - k0).div_ceil(NB).min(ROW_CHUNKS);
+        let mut acc = unsafe { updated_rows::<Q>(p, dims, k0, k0, first) };
         // The diagonal block, factored in registers column by column (right-looking): the
         // pivot comes from a lane broadcast, and each later column takes its update from
         // one FMA. Pivots are checked afterwards, in order: a failed one turns every later
@@ -216,41 +270,41 @@ mod x86 {
             return Err(NotPositiveDefinite { column: k0 + c });
         }
         for q in 0..Q {
-            unsafe { _mm512_mask_storeu_pd(at(k0, k0 + q), mask(n - k0), col[q]) };
+            unsafe { _mm512_mask_storeu_pd(at(k0, k0 + q), mask(rows - k0), col[q]) };
         }
         for r in 1..first {
-            unsafe { solve_chunk(p, n, k0, k0 + r * NB, &mut acc[r], &inv) };
+            unsafe { solve_chunk(p, dims, k0, k0 + r * NB, &mut acc[r], &inv) };
         }
         // The remaining rows below, three chunks at a time: update, then X ← X L₁₁⁻ᵀ in
         // registers.
         let mut i = k0 + first * NB;
-        while i < n {
-            let chunks = (n - i).div_ceil(NB).min(ROW_CHUNKS);
-            acc = unsafe { updated_rows::<Q>(p, n, k0, i, chunks) };
+        while i < rows {
+            let chunks = (rows - i).div_ceil(NB).min(ROW_CHUNKS);
+            acc = unsafe { updated_rows::<Q>(p, dims, k0, i, chunks) };
             for r in 0..chunks {
-                unsafe { solve_chunk(p, n, k0, i + r * NB, &mut acc[r], &inv) };
+                unsafe { solve_chunk(p, dims, k0, i + r * NB, &mut acc[r], &inv) };
             }
             i += chunks * NB;
         }
         Ok(())
     }
 
-    /// Rows `row..row + 8` (masked to `n`) of the panel: `X ← X L₁₁⁻ᵀ` on the updated
+    /// Rows `row..row + 8` (masked to `rows`) of the panel: `X ← X L₁₁⁻ᵀ` on the updated
     /// rows in `x`, with `L₁₁` the factored diagonal block at `k0` and `inv` its reciprocal
     /// pivots; stored into the factor.
     #[inline]
     #[target_feature(enable = "avx512f")]
     unsafe fn solve_chunk<const Q: usize>(
         p: *mut f64,
-        n: usize,
+        Dims { ld, rows }: Dims,
         k0: usize,
         row: usize,
         x: &mut [__m512d; Q],
         inv: &[f64; NB],
     ) {
         // SAFETY: as in `block_column`.
-        let at = |i: usize, j: usize| unsafe { p.add(i + j * n) };
-        let m = mask(n - row);
+        let at = |i: usize, j: usize| unsafe { p.add(i + j * ld) };
+        let m = mask(rows - row);
         for c in 0..Q {
             let mut v = x[c];
             for c2 in 0..c {
@@ -268,7 +322,7 @@ mod x86 {
     #[target_feature(enable = "avx512f")]
     unsafe fn updated_rows<const Q: usize>(
         p: *mut f64,
-        n: usize,
+        dims: Dims,
         k0: usize,
         i: usize,
         chunks: usize,
@@ -276,28 +330,28 @@ mod x86 {
         // SAFETY: the caller's bounds, as for `updated`.
         unsafe {
             match chunks {
-                3 => updated::<Q, 3>(p, n, k0, i),
-                2 => updated::<Q, 2>(p, n, k0, i),
-                _ => updated::<Q, 1>(p, n, k0, i),
+                3 => updated::<Q, 3>(p, dims, k0, i),
+                2 => updated::<Q, 2>(p, dims, k0, i),
+                _ => updated::<Q, 1>(p, dims, k0, i),
             }
         }
     }
 
-    /// Rows `i..i + 8·R` (masked to `n`) of columns `k0..k0 + Q` of `A − L Lᵀ`, with the
-    /// sum over the `k0` factored columns to the left.
+    /// Rows `i..i + 8·R` (masked to `rows`) of columns `k0..k0 + Q` of `A − L Lᵀ`, with
+    /// the sum over the `k0` factored columns to the left.
     #[inline]
     #[target_feature(enable = "avx512f")]
     unsafe fn updated<const Q: usize, const R: usize>(
         p: *mut f64,
-        n: usize,
+        Dims { ld, rows }: Dims,
         k0: usize,
         i: usize,
     ) -> [[__m512d; Q]; ROW_CHUNKS] {
-        // SAFETY: as in `block_column`; rows i + 8r ≥ n are fully masked off.
-        let at = |i: usize, j: usize| unsafe { p.add(i + j * n) };
+        // SAFETY: as in `block_column`; rows i + 8r ≥ rows are fully masked off.
+        let at = |i: usize, j: usize| unsafe { p.add(i + j * ld) };
         let mut masks = [0; ROW_CHUNKS];
         for r in 0..R {
-            masks[r] = mask(n.saturating_sub(i + r * NB));
+            masks[r] = mask(rows.saturating_sub(i + r * NB));
         }
         let mut acc = [[_mm512_setzero_pd(); Q]; ROW_CHUNKS];
         for r in 0..R {
@@ -320,15 +374,15 @@ mod x86 {
         acc
     }
 
-    /// `L y = b` in place, forward by 8 × 8 blocks.
+    /// `L y = b` in place, forward by 8 × 8 blocks; `L` is `n × n` with leading dimension
+    /// `ld`, `b` is `n × k`.
     #[target_feature(enable = "avx512f")]
-    pub(super) unsafe fn solve_lower(l: &[f64], n: usize, b: &mut [f64]) {
+    pub(super) unsafe fn solve_lower(lp: *const f64, ld: usize, n: usize, b: &mut [f64]) {
         let k = b.len() / n;
-        let lp = l.as_ptr();
         let bp = b.as_mut_ptr();
-        // SAFETY (all pointer arithmetic below): indices i + j·n with i < n and j < n
-        // (factor) or j < k (right-hand sides); vector tails are masked.
-        let lat = |i: usize, j: usize| unsafe { lp.add(i + j * n) };
+        // SAFETY (all pointer arithmetic below): indices i + j·ld (factor) or i + j·n
+        // (right-hand sides) with i < n and j < n or j < k; vector tails are masked.
+        let lat = |i: usize, j: usize| unsafe { lp.add(i + j * ld) };
         let bat = |i: usize, r: usize| unsafe { bp.add(i + r * n) };
         let mut k0 = 0;
         while k0 < n {
@@ -338,7 +392,7 @@ mod x86 {
             // final once the columns before it are subtracted, so the chain per column
             // is one lane broadcast and one FMA. The columns are pre-scaled by 1/L_cc,
             // and the solution is the final register times those reciprocals.
-            let inv = unsafe { diagonal_reciprocals(lp, n, k0, kb) };
+            let inv = unsafe { diagonal_reciprocals(lp, ld, k0, kb) };
             let mut cols = [_mm512_setzero_pd(); NB];
             for c in 0..kb {
                 let below = mb & !mask(c + 1);
@@ -380,12 +434,11 @@ mod x86 {
     /// `Lᵀ x = y` in place, backward by 8 × 8 blocks: row `i` of `Lᵀ` is column `i` of
     /// `L`, contiguous, so the solved part enters by dot products.
     #[target_feature(enable = "avx512f")]
-    pub(super) unsafe fn solve_lower_transpose(l: &[f64], n: usize, b: &mut [f64]) {
+    pub(super) unsafe fn solve_lower_transpose(lp: *const f64, ld: usize, n: usize, b: &mut [f64]) {
         let k = b.len() / n;
-        let lp = l.as_ptr();
         let bp = b.as_mut_ptr();
         // SAFETY: as in `solve_lower`.
-        let lat = |i: usize, j: usize| unsafe { lp.add(i + j * n) };
+        let lat = |i: usize, j: usize| unsafe { lp.add(i + j * ld) };
         let bat = |i: usize, r: usize| unsafe { bp.add(i + r * n) };
         let mut k0 = (n - 1) / NB * NB;
         loop {
@@ -394,7 +447,7 @@ mod x86 {
             let s0 = k0 + kb;
             // The diagonal block of Lᵀ by columns from the last: column c of Lᵀ is row c
             // of L (strided, gathered once per block), pre-scaled as in `solve_lower`.
-            let inv = unsafe { diagonal_reciprocals(lp, n, k0, kb) };
+            let inv = unsafe { diagonal_reciprocals(lp, ld, k0, kb) };
             let mut rows = [[0.0; NB]; NB];
             for c in 1..kb {
                 for c2 in 0..c {
@@ -437,11 +490,11 @@ mod x86 {
     /// `1 / L_cc` for the diagonal block at `k0` (lanes ≥ `kb` are zero).
     #[inline]
     #[target_feature(enable = "avx512f")]
-    unsafe fn diagonal_reciprocals(lp: *const f64, n: usize, k0: usize, kb: usize) -> __m512d {
+    unsafe fn diagonal_reciprocals(lp: *const f64, ld: usize, k0: usize, kb: usize) -> __m512d {
         let mut d = [1.0; NB];
         for c in 0..kb {
             // SAFETY: k0 + c < n, so the diagonal entry is inside the n × n factor.
-            d[c] = unsafe { *lp.add((k0 + c) * (n + 1)) };
+            d[c] = unsafe { *lp.add((k0 + c) * (ld + 1)) };
         }
         let d = unsafe { _mm512_loadu_pd(d.as_ptr()) };
         _mm512_maskz_div_pd(mask(kb), _mm512_set1_pd(1.0), d)
@@ -466,6 +519,14 @@ mod tests {
         (0..n * n).map(|e| a[(e % n, e / n)]).collect()
     }
 
+    fn square(a: &mut [f64], n: usize) -> MatMut<'_, f64> {
+        MatMut::from_column_major_slice_mut(a, n, n)
+    }
+
+    fn factor(l: &[f64], n: usize) -> MatRef<'_, f64> {
+        MatRef::from_column_major_slice(l, n, n)
+    }
+
     /// Sizes around the block width and its multiples, and the report size (96).
     const SIZES: [usize; 16] = [1, 2, 3, 7, 8, 9, 15, 16, 17, 24, 31, 33, 64, 95, 96, 101];
 
@@ -488,14 +549,14 @@ mod tests {
                 input[j * n..j * n + j].fill(f64::NAN);
             }
             let mut l = input.clone();
-            cholesky_in_place_shifted(&mut l, n, 0.0).unwrap();
+            cholesky_in_place_shifted(square(&mut l, n), 0.0).unwrap();
             let err = reconstruction_error(&l, &a, n);
             assert!(
                 err <= 8.0 * f64::EPSILON,
                 "n = {n}: ‖LLᵀ − A‖/‖A‖ = {err:e}"
             );
             let mut lf = a.clone();
-            faer_cholesky(&mut lf, n).unwrap();
+            faer_cholesky(square(&mut lf, n)).unwrap();
             let lower = |j: usize| j * n + j..(j + 1) * n;
             let (mut big, mut diff) = (0.0_f64, 0.0_f64);
             for j in 0..n {
@@ -517,7 +578,7 @@ mod tests {
         let n = 20;
         let mut a = spd(n, 3);
         let mut l = a.clone();
-        cholesky_in_place_shifted(&mut l, n, 2.5).unwrap();
+        cholesky_in_place_shifted(square(&mut l, n), 2.5).unwrap();
         for i in 0..n {
             a[i * n + i] += 2.5;
         }
@@ -531,18 +592,18 @@ mod tests {
         for (salt, n) in SIZES.into_iter().enumerate() {
             let a = spd(n, salt);
             let mut l = a.clone();
-            cholesky_in_place_shifted(&mut l, n, 0.0).unwrap();
+            cholesky_in_place_shifted(square(&mut l, n), 0.0).unwrap();
             for k in 1..=5 {
                 let b = values(n * k, salt + k);
                 let mut x = b.clone();
-                cholesky_solve_in_place(&l, n, &mut x);
+                cholesky_solve_in_place(factor(&l, n), &mut x);
                 let am = MatRef::from_column_major_slice(&a, n, n);
                 let xm = MatRef::from_column_major_slice(&x, n, k);
                 let bm = MatRef::from_column_major_slice(&b, n, k);
                 let res = (am * xm - bm).norm_max() / (am.norm_max() * xm.norm_max());
                 assert!(res <= 4.0 * n as f64 * f64::EPSILON, "n {n} k {k}: {res:e}");
                 let mut xf = b.clone();
-                faer_solve(&l, n, &mut xf);
+                faer_solve(factor(&l, n), &mut xf, true);
                 let big = xf.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
                 let diff = x
                     .iter()
@@ -564,10 +625,83 @@ mod tests {
                 // A diagonal entry below its row's contribution makes that pivot ≤ 0.
                 a[bad * n + bad] = if poison < 0.0 { -1.0 } else { f64::NAN };
                 let mut l = a.clone();
-                let err = cholesky_in_place_shifted(&mut l, n, 0.0).unwrap_err();
+                let err = cholesky_in_place_shifted(square(&mut l, n), 0.0).unwrap_err();
                 assert_eq!(err.column, bad, "poison {poison}");
                 let mut lf = a.clone();
-                assert_eq!(faer_cholesky(&mut lf, n).unwrap_err().column, bad);
+                assert_eq!(faer_cholesky(square(&mut lf, n)).unwrap_err().column, bad);
+            }
+        }
+    }
+
+    /// Rows below the square part come out as `B L⁻ᵀ`, with a leading dimension larger
+    /// than the row count (the extended Gram's layout), on both paths; solving with the
+    /// strided factor, and the backward sweep alone on them, give `(LLᵀ)⁻¹ Bᵀ`.
+    #[test]
+    fn rows_below_come_out_forward_solved() {
+        for (salt, (n, extra, pad)) in [(1, 1, 0), (8, 3, 3), (13, 2, 1), (96, 3, 0), (99, 5, 2)]
+            .into_iter()
+            .enumerate()
+        {
+            let (rows, ld) = (n + extra, n + extra + pad);
+            let a = spd(n, salt);
+            let bt = values(extra * n, salt + 40);
+            let mut buf = vec![f64::NAN; ld * n];
+            for j in 0..n {
+                buf[j * ld..j * ld + n].copy_from_slice(&a[j * n..(j + 1) * n]);
+                for r in 0..extra {
+                    buf[j * ld + n + r] = bt[r + j * extra];
+                }
+            }
+            let mut fast = buf.clone();
+            fn view(v: &mut [f64], rows: usize, n: usize, ld: usize) -> MatMut<'_, f64> {
+                MatMut::from_column_major_slice_with_stride_mut(v, rows, n, ld)
+            }
+            cholesky_in_place_shifted(view(&mut fast, rows, n, ld), 0.0).unwrap();
+            let mut portable = buf.clone();
+            faer_cholesky(view(&mut portable, rows, n, ld)).unwrap();
+            let mut l = a.clone();
+            cholesky_in_place_shifted(square(&mut l, n), 0.0).unwrap();
+            // The square part is the plain factor, bit for bit.
+            for j in 0..n {
+                for i in j..n {
+                    assert_eq!(fast[i + j * ld].to_bits(), l[i + j * n].to_bits());
+                }
+            }
+            let lm = factor(&l, n);
+            for (what, got) in [("fast", &fast), ("portable", &portable)] {
+                // Row r below is c_rᵀ with L c_r = b_r.
+                let mut c = vec![0.0; n * extra];
+                for r in 0..extra {
+                    for j in 0..n {
+                        c[j + r * n] = got[n + r + j * ld];
+                    }
+                }
+                let cm = MatRef::from_column_major_slice(&c, n, extra);
+                let b = Mat::from_fn(n, extra, |j, r| bt[r + j * extra]);
+                let lower = Mat::from_fn(n, n, |i, j| if i >= j { lm[(i, j)] } else { 0.0 });
+                let res = (&lower * cm - &b).norm_max() / b.norm_max();
+                assert!(
+                    res <= 4.0 * n as f64 * f64::EPSILON,
+                    "{what} n {n}: {res:e}"
+                );
+                // Backward sweep on them with the strided factor: the full solve.
+                let strided = MatRef::from_column_major_slice_with_stride(got, n, n, ld);
+                solve_lower_transpose_in_place(strided, &mut c);
+                let mut x = (0..extra)
+                    .flat_map(|r| (0..n).map(move |j| (j, r)))
+                    .map(|(j, r)| bt[r + j * extra])
+                    .collect::<Vec<_>>();
+                cholesky_solve_in_place(strided, &mut x);
+                let diff = c
+                    .iter()
+                    .zip(&x)
+                    .fold(0.0_f64, |d, (p, q)| d.max((p - q).abs()));
+                let big = x.iter().fold(0.0_f64, |d, v| d.max(v.abs()));
+                assert!(diff <= 1e-12 * big, "{what} n {n}: {diff:e}");
+            }
+            // Nothing past the last row of a column was touched.
+            for j in 0..n {
+                assert!(fast[j * ld + rows..(j + 1) * ld].iter().all(|v| v.is_nan()));
             }
         }
     }

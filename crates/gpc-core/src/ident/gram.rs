@@ -25,12 +25,12 @@ with_avx512! {
     /// Writes one piece's Gram matrix into `gram` (`n_ext × n_ext` column-major) and adds its
     /// window sums `Σ_k x(k)` to `sums`.
     ///
-    /// Only the entries on or above the block diagonal are written (block of the row ≤ block of
-    /// the column); the others keep whatever `gram` held. That is every entry the normal
-    /// equations read: the regressors run newest block first, so the lower triangle of the
-    /// regressor Gram, all that the Cholesky factorisation reads, comes from this part, and the
-    /// targets (newest block) have full columns. Filling the rest by symmetry cost a strided
-    /// pass of ~4 µs at the report size.
+    /// Only the entries on or below the block diagonal are written (block of the row ≥ block of
+    /// the column); the others keep whatever `gram` held. That is every entry the Gram path
+    /// reads: in its regressor order (ascending extended index) the lower triangle of the
+    /// regressor Gram, all that the Cholesky factorisation reads, comes from this part, and so
+    /// do the targets' cross products, the newest block's rows. Filling the rest by symmetry
+    /// cost a strided pass of ~4 µs at the report size.
     pub(crate) fn accumulate(
         z_segment: &[f64],
         nc: usize,
@@ -55,7 +55,8 @@ fn accumulate_body(z_segment: &[f64], nc: usize, p: usize, gram: &mut [f64], sum
         MatMut::from_column_major_slice_mut(&mut gram[last * n_ext..], n_ext, nc),
     );
     // The kernel computes (c₁, c₂) and (c₂, c₁) of the newest diagonal block separately;
-    // make it exactly symmetric so the Gram matrix is.
+    // make it exactly symmetric so the Gram matrix is. (Its columns are complete; the
+    // entries above the block diagonal they hold are never read.)
     for c2 in 0..nc {
         for c1 in 0..c2 {
             let (a, b) = (
@@ -67,29 +68,33 @@ fn accumulate_body(z_segment: &[f64], nc: usize, p: usize, gram: &mut [f64], sum
             gram[b] = v;
         }
     }
+    // The newest block row of the older columns, G[(p, c), j] = G[j, (p, c)]: the kernel's
+    // columns transposed, so that every column below is contiguous down to its end.
+    for j in 0..last {
+        for c in 0..nc {
+            gram[j * n_ext + last + c] = gram[(last + c) * n_ext + j];
+        }
+    }
     let z = |k: usize, c: usize| z_segment[k * nc + c];
     // Entry i < p·n_c of the extended regressor of the first window is z[i], and of the
     // window after the last one z[W·n_c + i]: the samples entering and leaving.
     let head = &z_segment[..last];
     let tail = &z_segment[windows * nc..windows * nc + last];
-    // Column by column from the newest: the newest block's columns are the kernel's, every
-    // other entry on or above the block diagonal follows from the entry one slot newer,
+    // Column by column from the newest: every entry on or below the block diagonal above
+    // the newest block row follows from the entry one slot newer,
     // G[i, j] = G[i + n_c, j + n_c] + z_i z_j − t_i t_j (the sample entering at the head
     // minus the one leaving at the tail), a contiguous loop over the column.
-    for j in (0..n_ext).rev() {
+    for j in (0..last).rev() {
         let (left, right) = gram.split_at_mut((j + 1) * n_ext);
         let col = &mut left[j * n_ext..];
-        if j >= last {
-            continue;
-        }
-        let hi = (j / nc + 1) * nc;
+        let lo = (j / nc) * nc;
         let newer = &right[(nc - 1) * n_ext..nc * n_ext];
         let (hj, tj) = (head[j], tail[j]);
-        for (((g, &src), &h), &t) in col[..hi]
+        for (((g, &src), &h), &t) in col[lo..last]
             .iter_mut()
-            .zip(&newer[nc..])
-            .zip(&head[..hi])
-            .zip(&tail[..hi])
+            .zip(&newer[lo + nc..])
+            .zip(&head[lo..])
+            .zip(&tail[lo..])
         {
             *g = src + (h * hj - t * tj);
         }
@@ -260,7 +265,7 @@ mod tests {
     /// The recurrence against the explicit `X Xᵀ` of the strided view, on every entry it
     /// writes, and the window sums against direct sums.
     #[test]
-    fn recurrence_equals_the_explicit_gram_on_and_above_the_block_diagonal() {
+    fn recurrence_equals_the_explicit_gram_on_and_below_the_block_diagonal() {
         for (nc, p, len) in [(1, 1, 5), (3, 2, 40), (12, 8, 400), (5, 4, 33)] {
             let z: Vec<f64> = (0..nc * len)
                 .map(|i| ((i * 7919 + 13) % 1009) as f64 / 1009.0 - 0.5)
@@ -274,7 +279,7 @@ mod tests {
             for j in 0..n_ext {
                 for i in 0..n_ext {
                     let g = gram[j * n_ext + i];
-                    if i / nc <= j / nc {
+                    if i / nc >= j / nc || j / nc == p {
                         let e = explicit[(i, j)];
                         assert!(
                             (g - e).abs() <= 1e-12 * (1.0 + e.abs()),
@@ -283,7 +288,7 @@ mod tests {
                     } else {
                         assert!(
                             g.is_nan(),
-                            "G[{i},{j}] below the block diagonal was written"
+                            "G[{i},{j}] above the block diagonal was written"
                         );
                     }
                 }

@@ -60,10 +60,7 @@ pub(crate) fn solve(
 /// Centred Gram data shared by the batch and streaming solvers.
 pub(crate) struct NormalEquations {
     /// `n_V × n_V` regressor Gram (centred if mean removal), without ridge, column-major in
-    /// a buffer from [`scratch::take`]. Its lower triangle is always valid; the strict
-    /// upper triangle only without `lower_only` and where the extended Gram has it (the
-    /// streaming accumulator's full one), not from [`gram::accumulate`], which writes only
-    /// what the lower triangle and the targets need.
+    /// a buffer from [`scratch::take`].
     pub a: Vec<f64>,
     /// `n_V × m` regressor–target cross products.
     pub b: Mat<f64>,
@@ -84,18 +81,15 @@ impl NormalEquations {
     }
 }
 
-/// Extracts the regression normal equations from an extended Gram and its window sums.
-///
-/// With `lower_only`, only the lower triangle of the regressor Gram is gathered (each
-/// column from its diagonal down), which is all the Cholesky factorisation reads: half the
-/// copy of a matrix that does not fit in L1. The streaming solver needs all of it.
+/// Extracts the regression normal equations, in the order of `V`, from a full extended
+/// Gram and its window sums (the streaming solver's; the Gram path factors its own in
+/// place, see [`FactorInput`]).
 pub(crate) fn normal_equations(
     layout: &Layout,
     gram: MatRef<'_, f64>,
     sums: &[f64],
     weight: f64,
     centre: bool,
-    lower_only: bool,
 ) -> NormalEquations {
     let reg = &layout.regressors;
     let tgt = &layout.targets;
@@ -127,12 +121,7 @@ pub(crate) fn normal_equations(
     };
     let mut a = scratch::take(n * n);
     for (j, (&ej, dst)) in reg.iter().zip(a.chunks_exact_mut(n.max(1))).enumerate() {
-        gather(
-            column(ej),
-            dst,
-            weight * reg_mean[j],
-            if lower_only { j } else { 0 },
-        );
+        gather(column(ej), dst, weight * reg_mean[j], 0);
     }
     let mut b = Mat::<f64>::zeros(n, tgt.len());
     for (t, &et) in tgt.iter().enumerate() {
@@ -165,7 +154,8 @@ pub(crate) fn normal_equations(
 pub(crate) fn cholesky(a: MatRef<'_, f64>, shift: f64) -> Option<Vec<f64>> {
     let n = a.nrows();
     let mut l: Vec<f64> = (0..n).flat_map(|j| a.col(j).iter().copied()).collect();
-    spd::cholesky_in_place_shifted(&mut l, n, shift).ok()?;
+    spd::cholesky_in_place_shifted(MatMut::from_column_major_slice_mut(&mut l, n, n), shift)
+        .ok()?;
     Some(l)
 }
 
@@ -181,7 +171,7 @@ pub(crate) fn cholesky_solve(l: &[f64], mut rhs: MatMut<'_, f64>) {
             .zip(rhs.rb().col(j).iter())
             .for_each(|(d, s)| *d = *s);
     }
-    spd::cholesky_solve_in_place(l, n, &mut x);
+    spd::cholesky_solve_in_place(MatRef::from_column_major_slice(l, n, n), &mut x);
     for (j, col) in x.chunks_exact(n.max(1)).enumerate().take(k) {
         rhs.rb_mut()
             .col_mut(j)
@@ -198,6 +188,99 @@ pub(crate) fn cholesky_solve(l: &[f64], mut rhs: MatMut<'_, f64>) {
 pub(crate) fn factor_condition(l: MatRef<'_, f64>) -> f64 {
     let n = l.nrows();
     triangular_condition_ice(l, &mut vec![0.0; 2 * n])
+}
+
+/// The Gram path's factorisation input: the regressor Gram in the path's order (lower
+/// triangle; see [`Layout::gram_regressors`]) with the targets' cross products `bᵀ` as `m`
+/// rows below it, `(n_V + m) × n_V` column-major with leading dimension `ld`. The
+/// Cholesky factorisation then leaves `L` on top and `(L⁻¹ b)ᵀ` below.
+///
+/// With the default spec this is the extended Gram itself, its first `n_V` columns, and
+/// nothing is copied; otherwise the entries are gathered from it.
+struct FactorInput {
+    buf: Vec<f64>,
+    ld: usize,
+    n: usize,
+    m: usize,
+}
+
+impl FactorInput {
+    /// From the extended Gram of [`gram::accumulate`] (`n_ext × n_ext`, a buffer from
+    /// [`scratch::take`], given back here if it is not used in place).
+    fn new(layout: &Layout, gram: Vec<f64>) -> Self {
+        let (n, m, n_ext) = (layout.regressors.len(), layout.m, layout.n_ext());
+        if layout.gram_in_place() {
+            return Self {
+                buf: gram,
+                ld: n_ext,
+                n,
+                m,
+            };
+        }
+        let rows = n + m;
+        let mut buf = scratch::take(rows * n);
+        for (j, ej) in layout.gram_regressors().enumerate() {
+            let src = &gram[ej * n_ext..(ej + 1) * n_ext];
+            let dst = &mut buf[j * rows..(j + 1) * rows];
+            // Rows j.. of the column: the parts of the runs at or below the diagonal.
+            let mut pos = 0;
+            for &(start, len) in &layout.gram_runs {
+                let skip = j.saturating_sub(pos).min(len);
+                dst[pos + skip..pos + len].copy_from_slice(&src[start + skip..start + len]);
+                pos += len;
+            }
+            for (d, &t) in dst[n..].iter_mut().zip(&layout.targets) {
+                *d = src[t];
+            }
+        }
+        scratch::give(gram);
+        Self {
+            buf,
+            ld: rows,
+            n,
+            m,
+        }
+    }
+
+    /// Centres the sums of products about the window means `mu` (the regressors' in the
+    /// path's order, then the targets'), `w` windows.
+    fn centre(&mut self, mu: &[f64], w: f64) {
+        let rows = self.n + self.m;
+        for j in 0..self.n {
+            let col = &mut self.buf[j * self.ld..j * self.ld + rows];
+            let s = w * mu[j];
+            for (v, mi) in col[j..].iter_mut().zip(&mu[j..]) {
+                *v -= s * mi;
+            }
+        }
+    }
+
+    fn matrix_mut(&mut self) -> MatMut<'_, f64> {
+        let (rows, ld) = (self.n + self.m, self.ld);
+        MatMut::from_column_major_slice_with_stride_mut(&mut self.buf, rows, self.n, ld)
+    }
+
+    /// The factor `L` (after the factorisation).
+    fn factor(&self) -> MatRef<'_, f64> {
+        MatRef::from_column_major_slice_with_stride(&self.buf, self.n, self.n, self.ld)
+    }
+
+    /// `L⁻¹ b` (`n × m` column-major) from the rows below the factor.
+    fn forward_solved(&self) -> Vec<f64> {
+        let (n, m, ld) = (self.n, self.m, self.ld);
+        let mut c = vec![0.0; n * m];
+        for a in 0..m {
+            for (j, v) in c[a * n..(a + 1) * n].iter_mut().enumerate() {
+                *v = self.buf[n + a + j * ld];
+            }
+        }
+        c
+    }
+
+    /// Returns the buffer for the next identification on this thread.
+    fn give(self) {
+        scratch::give(self.buf);
+    }
 }
 
 /// Regression windows per piece of work on the Gram path. Long data is cut into pieces of
@@ -261,40 +344,57 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
     };
     let windows = prep.windows(p);
     let w = windows as f64;
-    let NormalEquations {
-        a: mut l_buf,
-        b,
-        tss,
-        reg_mean,
-        tgt_mean,
-        ..
-    } = normal_equations(
-        layout,
-        MatRef::from_column_major_slice(&g, n_ext, n_ext),
-        &sums,
-        w,
-        spec.remove_mean,
-        true,
-    );
-    scratch::give(g);
     let n = layout.regressors.len();
-    let shift = spec.ridge * w;
-    spd::cholesky_in_place_shifted(&mut l_buf, n, shift).ok()?;
-    let condition = factor_condition(MatRef::from_column_major_slice(&l_buf, n, n));
-    if !(condition.is_finite() && condition <= spec.gram_cond_limit) {
-        return None;
+    let mean = |e: usize| if spec.remove_mean { sums[e] / w } else { 0.0 };
+    let tss = layout
+        .targets
+        .iter()
+        .map(|&t| {
+            let mu = sums[t] / w;
+            (g[t * n_ext + t] - w * mu * mu).max(0.0)
+        })
+        .collect();
+    // In the Gram path's order (ascending extended index) throughout; θ is put back in
+    // the order of V at the end.
+    let order: Vec<usize> = layout.gram_regressors().collect();
+    let mut input = FactorInput::new(layout, g);
+    if spec.remove_mean {
+        let mu: Vec<f64> = order
+            .iter()
+            .chain(&layout.targets)
+            .map(|&e| mean(e))
+            .collect();
+        input.centre(&mu, w);
     }
-    let mut rhs = b;
-    cholesky_solve(&l_buf, rhs.as_mut());
-    let mut theta = rhs;
+    let shift = spec.ridge * w;
+    spd::cholesky_in_place_shifted(input.matrix_mut(), shift).ok()?;
+    let l = input.factor();
+    // The factorisation forward-solved the targets' rows: θ = L⁻ᵀ (L⁻¹ b).
+    let mut theta = input.forward_solved();
+    spd::solve_lower_transpose_in_place(l, &mut theta);
 
     // Iterative refinement against the data itself (corrected semi-normal equations): the
     // residual is computed from the samples themselves (the regressor's windows are
     // slices of them), so the result reaches QR-grade accuracy. θ and the gradient are
     // n_ext × m column-major, the residual window-major (see `residual`).
     let mut theta_ext = vec![0.0; n_ext * m];
+    let extend = |theta: &[f64], theta_ext: &mut [f64]| {
+        for (i, &e) in order.iter().enumerate() {
+            for a in 0..m {
+                theta_ext[e + a * n_ext] = theta[i + a * n];
+            }
+        }
+        for (a, &t) in layout.targets.iter().enumerate() {
+            theta_ext[t + a * n_ext] = -1.0;
+        }
+    };
+    extend(&theta, &mut theta_ext);
     let mut rt = vec![0.0; windows * m];
     let mut grad_ext = vec![0.0; n_ext * m];
+    let condition = triangular_condition_ice(l, &mut vec![0.0; 2 * n]);
+    if !(condition.is_finite() && condition <= spec.gram_cond_limit) {
+        return None;
+    }
     // One refinement step contracts the normal-equation error by about cond(V)²·ε; at the
     // Gram limit (an estimate ≤ 3e4 by default, a true cond up to ~3e5 for an estimate a
     // factor 10 short) that is ≤ 2e-5, so one step already lands within the QR-grade
@@ -306,15 +406,12 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
         1
     };
     let mut rss = vec![0.0; m];
+    let mut neg_grad = vec![0.0; n * m];
+    let mut delta = vec![0.0; n * m];
     let mut last_step = f64::INFINITY;
-    for _ in 0..steps {
-        for (i, &e) in layout.regressors.iter().enumerate() {
-            for a in 0..m {
-                theta_ext[e + a * n_ext] = theta[(i, a)];
-            }
-        }
-        for (a, &t) in layout.targets.iter().enumerate() {
-            theta_ext[t + a * n_ext] = -1.0;
+    for step_index in 0..steps {
+        if step_index > 0 {
+            extend(&theta, &mut theta_ext);
         }
         // rᵀ = θᵀΦᵀ − yᵀ over every window of every experiment.
         let residual = |piece: &Piece, out: &mut [f64]| {
@@ -332,10 +429,7 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
                 .zip(pieces.par_iter())
                 .for_each(|(out, piece)| residual(piece, out));
         } else {
-            for piece in &pieces {
-                let k0 = piece.first_window;
-                residual(piece, &mut rt[k0 * m..(k0 + piece.len - p) * m]);
-            }
+            window_residual(view(&pieces[0]), nc, n_ext, &theta_ext, m, &mut rt);
         }
         if spec.remove_mean {
             // Window by window (rows of m), all outputs at once: a strided pass per output
@@ -368,44 +462,52 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
             gradient(&pieces[0], &mut grad_ext);
         }
         // δ solves (A + shift·I) δ = −(g + shift·θ), the gradient of the ridge objective.
-        let neg_grad: Vec<f64> = (0..m)
-            .flat_map(|a| (0..n).map(move |i| (i, a)))
-            .map(|(i, a)| -(grad_ext[layout.regressors[i] + a * n_ext] + shift * theta[(i, a)]))
-            .collect();
-        let mut delta_buf = neg_grad.clone();
-        spd::cholesky_solve_in_place(&l_buf, n, &mut delta_buf);
-        let delta = MatRef::from_column_major_slice(&delta_buf, n, m);
+        for a in 0..m {
+            for (i, &e) in order.iter().enumerate() {
+                neg_grad[i + a * n] = -(grad_ext[e + a * n_ext] + shift * theta[i + a * n]);
+            }
+        }
+        delta.copy_from_slice(&neg_grad);
+        spd::cholesky_solve_in_place(l, &mut delta);
         // RSS after the step from the residual before it (no cancellation):
         // ‖r + Φδ‖² = ‖r‖² + 2 gᵀδ + δᵀAδ, with Aδ = −(g + shift·θ) − shift·δ from the
         // solve itself, so A is not needed after its factorisation.
         let rr = interleaved_sums(&rt, m, |v| v * v);
         for a in 0..m {
-            let rr = rr[a];
             let g = &grad_ext[a * n_ext..(a + 1) * n_ext];
             let (mut gd, mut dgd) = (0.0, 0.0);
-            for ((&e, d), ng) in layout
-                .regressors
+            for ((&e, d), ng) in order
                 .iter()
-                .zip(&delta_buf[a * n..(a + 1) * n])
+                .zip(&delta[a * n..(a + 1) * n])
                 .zip(&neg_grad[a * n..(a + 1) * n])
             {
                 gd += g[e] * d;
                 dgd += d * (ng - shift * d);
             }
-            rss[a] = (rr + 2.0 * gd + dgd).max(0.0);
+            rss[a] = (rr[a] + 2.0 * gd + dgd).max(0.0);
         }
-        let step = frobenius(delta);
-        theta += delta;
+        let step = frobenius(MatRef::from_column_major_slice(&delta, n, m));
+        theta.iter_mut().zip(&delta).for_each(|(t, d)| *t += d);
         // Refinement must contract; if it does not, the Gram is too ill-conditioned.
         if step > 0.5 * last_step {
             return None;
         }
         last_step = step;
-        if step <= 4.0 * f64::EPSILON * frobenius(theta.as_ref()) {
+        if step <= 4.0 * f64::EPSILON * frobenius(MatRef::from_column_major_slice(&theta, n, m)) {
             break;
         }
     }
-    scratch::give(l_buf);
+    input.give();
+    // Back in the order of V.
+    let mut theta_v = Mat::<f64>::zeros(n, m);
+    for (i, &j) in layout.gram_order.iter().enumerate() {
+        for a in 0..m {
+            theta_v[(j, a)] = theta[i + a * n];
+        }
+    }
+    let theta = theta_v;
+    let reg_mean: Vec<f64> = layout.regressors.iter().map(|&e| mean(e)).collect();
+    let tgt_mean: Vec<f64> = layout.targets.iter().map(|&e| mean(e)).collect();
     let intercept = intercept(&tgt_mean, &reg_mean, theta.as_ref());
     Some(Solution {
         theta,

@@ -278,6 +278,11 @@ pub(crate) struct Layout {
     /// `regressors` as runs `(first extended index, length)` of consecutive indices, so
     /// that gathers from the extended Gram are slice copies
     pub regressor_runs: Vec<(usize, usize)>,
+    /// Positions in `regressors`, ordered by extended index: the order the Gram path
+    /// factors in (see [`Layout::gram_regressors`])
+    pub gram_order: Vec<usize>,
+    /// [`Layout::gram_regressors`] as runs, like `regressor_runs`
+    pub gram_runs: Vec<(usize, usize)>,
 }
 
 impl Layout {
@@ -301,13 +306,22 @@ impl Layout {
             regressors.extend((0..nc).map(|c| ext(lag, c)));
         }
         let targets = (0..m).map(|a| ext(0, rc + rd + a)).collect();
-        let mut regressor_runs: Vec<(usize, usize)> = Vec::new();
-        for &e in &regressors {
-            match regressor_runs.last_mut() {
-                Some((start, len)) if *start + *len == e => *len += 1,
-                _ => regressor_runs.push((e, 1)),
-            }
-        }
+        let regressor_runs = runs(regressors.iter().copied());
+        // The regressors are the newest block's (n₀ of them) and then one block of n_c per
+        // lag 1..p, each block in ascending extended index: ascending overall is the
+        // blocks in reverse (no sort, which cost about a microsecond a fit).
+        let n0 = regressors.len() - p * nc;
+        let gram_order: Vec<usize> = (1..=p)
+            .rev()
+            .flat_map(|lag| n0 + (lag - 1) * nc..n0 + lag * nc)
+            .chain(0..n0)
+            .collect();
+        debug_assert!(
+            gram_order
+                .windows(2)
+                .all(|w| regressors[w[0]] < regressors[w[1]])
+        );
+        let gram_runs = runs(gram_order.iter().map(|&j| regressors[j]));
         Self {
             p,
             m,
@@ -318,7 +332,29 @@ impl Layout {
             regressors,
             targets,
             regressor_runs,
+            gram_order,
+            gram_runs,
         }
+    }
+
+    /// Extended index of every regressor in the Gram path's order, ascending.
+    ///
+    /// In that order the regressor Gram's lower triangle lies in the extended Gram's lower
+    /// block triangle, the part [`super::gram::accumulate`] writes, and the targets
+    /// (`y(k)`, the newest block) come after every regressor. With the default spec
+    /// (`β₀`, `γ₀`, no bilinear terms) the regressors are exactly the extended indices
+    /// `0..n_V` and the targets `n_V..n_ext`: the extended Gram's first `n_V` columns are
+    /// then the regressor Gram with the targets' cross products as extra rows, factored
+    /// where they are (see [`Layout::gram_in_place`]).
+    pub fn gram_regressors(&self) -> impl ExactSizeIterator<Item = usize> + '_ {
+        self.gram_order.iter().map(|&j| self.regressors[j])
+    }
+
+    /// Whether the Gram path can factor the extended Gram in place (see
+    /// [`Layout::gram_regressors`]).
+    pub fn gram_in_place(&self) -> bool {
+        let n = self.regressors.len();
+        self.gram_regressors().eq(0..n) && self.targets.iter().copied().eq(n..self.n_ext())
     }
 
     /// Number of entries of the extended vector.
@@ -357,20 +393,36 @@ impl Layout {
     }
 }
 
+/// Consecutive indices as runs `(first, length)`.
+fn runs(indices: impl Iterator<Item = usize>) -> Vec<(usize, usize)> {
+    let mut runs: Vec<(usize, usize)> = Vec::new();
+    for e in indices {
+        match runs.last_mut() {
+            Some((start, len)) if *start + *len == e => *len += 1,
+            _ => runs.push((e, 1)),
+        }
+    }
+    runs
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// `gram::accumulate` writes only the extended Gram's entries on or above the block
-    /// diagonal; the regressor Gram's lower triangle comes from there only if a later
-    /// regressor is never in a newer block, nor earlier in the same block.
+    /// `gram::accumulate` writes only the extended Gram's lower block triangle. The
+    /// regressor Gram's lower triangle (in the Gram path's order) and the targets' cross
+    /// products come from there only if that order never puts a regressor in an older
+    /// block than one before it and the targets are in the newest block. The default
+    /// spec, and only it here, is factored in place.
     #[test]
-    fn regressors_run_newest_block_first() {
-        for (direct_u, direct_d, rd, bilinear) in [
-            (true, true, 2, vec![]),
-            (false, true, 2, vec![0]),
-            (true, false, 1, vec![1, 0]),
-            (false, false, 0, vec![]),
+    fn gram_order_is_ascending_and_in_place_only_for_the_contiguous_layout() {
+        for (direct_u, direct_d, rd, bilinear, in_place) in [
+            (true, true, 2, vec![], true),
+            (true, true, 0, vec![], true),
+            (false, true, 2, vec![0], false),
+            (true, false, 1, vec![1, 0], false),
+            (true, true, 1, vec![1], false),
+            (false, false, 0, vec![], false),
         ] {
             let spec = ArxSpec::new(3, 2, 2)
                 .disturbances(rd)
@@ -378,16 +430,14 @@ mod tests {
                 .direct_disturbance(direct_d)
                 .bilinear(bilinear);
             let layout = Layout::new(&spec);
+            let order: Vec<usize> = layout.gram_regressors().collect();
+            assert!(order.windows(2).all(|w| w[0] < w[1]), "{order:?}");
+            let mut sorted = layout.regressors.clone();
+            sorted.sort_unstable();
+            assert_eq!(order, sorted);
             let block = |e: usize| e / layout.nc;
-            for w in layout.regressors.windows(2) {
-                let (a, b) = (w[0], w[1]);
-                assert!(
-                    block(b) < block(a) || (block(b) == block(a) && b > a),
-                    "{:?}",
-                    layout.regressors
-                );
-            }
             assert!(layout.targets.iter().all(|&t| block(t) == layout.p));
+            assert_eq!(layout.gram_in_place(), in_place, "{order:?}");
         }
     }
 }

@@ -255,14 +255,7 @@ impl ArxAccumulator {
             v / (s(i) * s(j))
         });
         let sums: Vec<f64> = (0..n_ext).map(|e| self.sums[e] / s(e)).collect();
-        let ne = normal_equations(
-            layout,
-            gram.as_ref(),
-            &sums,
-            self.weight,
-            spec.remove_mean,
-            false,
-        );
+        let ne = normal_equations(layout, gram.as_ref(), &sums, self.weight, spec.remove_mean);
         let shift = spec.ridge * self.weight;
         let n = layout.regressors.len();
         let m = layout.m;
