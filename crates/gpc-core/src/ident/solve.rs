@@ -8,7 +8,7 @@ use super::scratch;
 use super::spec::{ArxSpec, Layout, LstsqMethod, SolverUsed};
 use crate::error::{Channel, IdentificationError};
 use crate::linalg::{
-    frobenius, interleaved_sums, inv_norm1_estimate, norm1, triangular_condition_ice,
+    Summand, frobenius, interleaved_sums, inv_norm1_estimate, norm1, triangular_condition_ice,
 };
 use crate::spd;
 use faer::dyn_stack::{MemBuffer, MemStack};
@@ -434,7 +434,7 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
         if spec.remove_mean {
             // Window by window (rows of m), all outputs at once: a strided pass per output
             // is bound by its single running sum.
-            let mut mu = interleaved_sums(&rt, m, |v| v);
+            let mut mu = interleaved_sums(&rt, m, Summand::Value);
             mu.iter_mut().for_each(|s| *s /= w);
             for row in rt.chunks_exact_mut(m) {
                 row.iter_mut().zip(&mu).for_each(|(v, s)| *v -= s);
@@ -472,7 +472,7 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
         // RSS after the step from the residual before it (no cancellation):
         // ‖r + Φδ‖² = ‖r‖² + 2 gᵀδ + δᵀAδ, with Aδ = −(g + shift·θ) − shift·δ from the
         // solve itself, so A is not needed after its factorisation.
-        let rr = interleaved_sums(&rt, m, |v| v * v);
+        let rr = interleaved_sums(&rt, m, Summand::Square);
         for a in 0..m {
             let g = &grad_ext[a * n_ext..(a + 1) * n_ext];
             let (mut gd, mut dgd) = (0.0, 0.0);
