@@ -462,16 +462,21 @@ mod x86 {
             for r in 0..k {
                 let mut v = unsafe { _mm512_maskz_loadu_pd(mb, bat(k0, r)) };
                 if s0 < n {
+                    // From the last chunk back to the one just solved, so that only the
+                    // last product of each sum waits for the previous block.
                     let mut acc = [_mm512_setzero_pd(); NB];
-                    let mut i = s0;
-                    while i < n {
+                    let mut i = s0 + (n - 1 - s0) / NB * NB;
+                    loop {
                         let m = mask(n - i);
                         let x = unsafe { _mm512_maskz_loadu_pd(m, bat(i, r)) };
                         for c in 0..kb {
                             let lv = unsafe { _mm512_maskz_loadu_pd(m, lat(i, k0 + c)) };
                             acc[c] = _mm512_fmadd_pd(lv, x, acc[c]);
                         }
-                        i += NB;
+                        if i == s0 {
+                            break;
+                        }
+                        i -= NB;
                     }
                     v = _mm512_sub_pd(v, sum_lanes(acc));
                 }

@@ -1,11 +1,12 @@
 //! Per-thread reuse of the identification's large temporaries.
 //!
 //! One report-size identification frees about 200 kB of temporaries (the interleaved
-//! samples, the extended Gram, the regressor Gram and its factor). Freed together at the
-//! top of the heap they exceed glibc's trim threshold (128 kB), so the allocator hands the
-//! pages back to the kernel and the next call faults them in again: measured, that churn
-//! cost about 30 µs of a 115 µs identification in a loop. Keeping the three largest buffers
-//! for the next call on the same thread removes it. Buffers above `KEEP_MAX` entries are
+//! samples, the extended Gram, which the Gram path factors in place or gathers from, and
+//! the refinement's vectors). Freed together at the top of the heap they exceed glibc's
+//! trim threshold (128 kB), so the allocator hands the pages back to the kernel and the
+//! next call faults them in again: measured, that churn cost about 30 µs of a 115 µs
+//! identification in a loop. Keeping the largest buffers for the next call on the same
+//! thread removes it. Buffers above `KEEP_MAX` entries are
 //! not kept: large problems are dominated by their arithmetic, and holding their memory
 //! would only waste it.
 

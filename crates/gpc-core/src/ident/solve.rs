@@ -265,16 +265,14 @@ impl FactorInput {
         MatRef::from_column_major_slice_with_stride(&self.buf, self.n, self.n, self.ld)
     }
 
-    /// `L⁻¹ b` (`n × m` column-major) from the rows below the factor.
-    fn forward_solved(&self) -> Vec<f64> {
+    /// `L⁻¹ b` (`n × m` column-major, into `c`) from the rows below the factor.
+    fn forward_solved(&self, c: &mut [f64]) {
         let (n, m, ld) = (self.n, self.m, self.ld);
-        let mut c = vec![0.0; n * m];
         for a in 0..m {
             for (j, v) in c[a * n..(a + 1) * n].iter_mut().enumerate() {
                 *v = self.buf[n + a + j * ld];
             }
         }
-        c
     }
 
     /// Returns the buffer for the next identification on this thread.
@@ -369,15 +367,24 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
     let shift = spec.ridge * w;
     spd::cholesky_in_place_shifted(input.matrix_mut(), shift).ok()?;
     let l = input.factor();
+    // The refinement's temporaries, in one buffer kept for the next fit on this thread
+    // (see `scratch`): six allocations fewer.
+    let mut arena = scratch::take(3 * n * m + 2 * n_ext * m + windows * m + 2 * n);
+    let (theta, rest) = arena.split_at_mut(n * m);
+    let (theta_ext, rest) = rest.split_at_mut(n_ext * m);
+    let (rt, rest) = rest.split_at_mut(windows * m);
+    let (grad_ext, rest) = rest.split_at_mut(n_ext * m);
+    let (neg_grad, rest) = rest.split_at_mut(n * m);
+    let (delta, ice_work) = rest.split_at_mut(n * m);
     // The factorisation forward-solved the targets' rows: θ = L⁻ᵀ (L⁻¹ b).
-    let mut theta = input.forward_solved();
-    spd::solve_lower_transpose_in_place(l, &mut theta);
+    input.forward_solved(theta);
+    spd::solve_lower_transpose_in_place(l, theta);
 
     // Iterative refinement against the data itself (corrected semi-normal equations): the
     // residual is computed from the samples themselves (the regressor's windows are
     // slices of them), so the result reaches QR-grade accuracy. θ and the gradient are
     // n_ext × m column-major, the residual window-major (see `residual`).
-    let mut theta_ext = vec![0.0; n_ext * m];
+    theta_ext.fill(0.0);
     let extend = |theta: &[f64], theta_ext: &mut [f64]| {
         for (i, &e) in order.iter().enumerate() {
             for a in 0..m {
@@ -388,10 +395,8 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
             theta_ext[t + a * n_ext] = -1.0;
         }
     };
-    extend(&theta, &mut theta_ext);
-    let mut rt = vec![0.0; windows * m];
-    let mut grad_ext = vec![0.0; n_ext * m];
-    let condition = triangular_condition_ice(l, &mut vec![0.0; 2 * n]);
+    extend(theta, theta_ext);
+    let condition = triangular_condition_ice(l, ice_work);
     if !(condition.is_finite() && condition <= spec.gram_cond_limit) {
         return None;
     }
@@ -406,16 +411,14 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
         1
     };
     let mut rss = vec![0.0; m];
-    let mut neg_grad = vec![0.0; n * m];
-    let mut delta = vec![0.0; n * m];
     let mut last_step = f64::INFINITY;
     for step_index in 0..steps {
         if step_index > 0 {
-            extend(&theta, &mut theta_ext);
+            extend(theta, theta_ext);
         }
         // rᵀ = θᵀΦᵀ − yᵀ over every window of every experiment.
         let residual = |piece: &Piece, out: &mut [f64]| {
-            window_residual(view(piece), nc, n_ext, &theta_ext, m, out);
+            window_residual(view(piece), nc, n_ext, theta_ext, m, out);
         };
         if pieces.len() > 1 {
             let mut outs = Vec::with_capacity(pieces.len());
@@ -429,12 +432,12 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
                 .zip(pieces.par_iter())
                 .for_each(|(out, piece)| residual(piece, out));
         } else {
-            window_residual(view(&pieces[0]), nc, n_ext, &theta_ext, m, &mut rt);
+            window_residual(view(&pieces[0]), nc, n_ext, theta_ext, m, rt);
         }
         if spec.remove_mean {
             // Window by window (rows of m), all outputs at once: a strided pass per output
             // is bound by its single running sum.
-            let mut mu = interleaved_sums(&rt, m, Summand::Value);
+            let mut mu = interleaved_sums(rt, m, Summand::Value);
             mu.iter_mut().for_each(|s| *s /= w);
             for row in rt.chunks_exact_mut(m) {
                 row.iter_mut().zip(&mu).for_each(|(v, s)| *v -= s);
@@ -459,7 +462,7 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
                 grad_ext.iter_mut().zip(gp).for_each(|(a, b)| *a += b);
             }
         } else {
-            gradient(&pieces[0], &mut grad_ext);
+            gradient(&pieces[0], grad_ext);
         }
         // δ solves (A + shift·I) δ = −(g + shift·θ), the gradient of the ridge objective.
         for a in 0..m {
@@ -467,12 +470,12 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
                 neg_grad[i + a * n] = -(grad_ext[e + a * n_ext] + shift * theta[i + a * n]);
             }
         }
-        delta.copy_from_slice(&neg_grad);
-        spd::cholesky_solve_in_place(l, &mut delta);
+        delta.copy_from_slice(neg_grad);
+        spd::cholesky_solve_in_place(l, delta);
         // RSS after the step from the residual before it (no cancellation):
         // ‖r + Φδ‖² = ‖r‖² + 2 gᵀδ + δᵀAδ, with Aδ = −(g + shift·θ) − shift·δ from the
         // solve itself, so A is not needed after its factorisation.
-        let rr = interleaved_sums(&rt, m, Summand::Square);
+        let rr = interleaved_sums(rt, m, Summand::Square);
         for a in 0..m {
             let g = &grad_ext[a * n_ext..(a + 1) * n_ext];
             let (mut gd, mut dgd) = (0.0, 0.0);
@@ -486,14 +489,17 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
             }
             rss[a] = (rr[a] + 2.0 * gd + dgd).max(0.0);
         }
-        let step = frobenius(MatRef::from_column_major_slice(&delta, n, m));
-        theta.iter_mut().zip(&delta).for_each(|(t, d)| *t += d);
+        let step = frobenius(MatRef::from_column_major_slice(delta, n, m));
+        theta
+            .iter_mut()
+            .zip(delta.iter())
+            .for_each(|(t, d)| *t += d);
         // Refinement must contract; if it does not, the Gram is too ill-conditioned.
         if step > 0.5 * last_step {
             return None;
         }
         last_step = step;
-        if step <= 4.0 * f64::EPSILON * frobenius(MatRef::from_column_major_slice(&theta, n, m)) {
+        if step <= 4.0 * f64::EPSILON * frobenius(MatRef::from_column_major_slice(theta, n, m)) {
             break;
         }
     }
@@ -506,6 +512,7 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
         }
     }
     let theta = theta_v;
+    scratch::give(arena);
     let reg_mean: Vec<f64> = layout.regressors.iter().map(|&e| mean(e)).collect();
     let tgt_mean: Vec<f64> = layout.targets.iter().map(|&e| mean(e)).collect();
     let intercept = intercept(&tgt_mean, &reg_mean, theta.as_ref());
