@@ -477,8 +477,7 @@ mod x86 {
     use std::arch::x86_64::{
         __m512d, _mm512_add_pd, _mm512_fmadd_pd, _mm512_loadu_pd, _mm512_mask_storeu_pd,
         _mm512_maskz_loadu_pd, _mm512_mul_pd, _mm512_reduce_add_pd, _mm512_set1_pd,
-        _mm512_setzero_pd, _mm512_shuffle_f64x2, _mm512_sub_pd, _mm512_unpackhi_pd,
-        _mm512_unpacklo_pd,
+        _mm512_setzero_pd, _mm512_sub_pd,
     };
 
     /// [`super::sum_and_sum_of_squares`] with four registers of eight partial sums each,
@@ -545,7 +544,7 @@ mod x86 {
                         _mm512_setzero_pd()
                     }
                 });
-                let t = transpose(r);
+                let t = crate::avx512::transpose(r);
                 for (i, row) in t.iter().enumerate() {
                     // SAFETY: sample i0 + i < rows; lanes past the group's width masked.
                     unsafe {
@@ -559,32 +558,6 @@ mod x86 {
                 }
             }
         }
-    }
-
-    /// The 8 × 8 transpose of `r` (register `c`, lane `i`) → (register `i`, lane `c`).
-    #[inline]
-    #[target_feature(enable = "avx512f")]
-    fn transpose(r: [__m512d; NB]) -> [__m512d; NB] {
-        let lo = |a, b| _mm512_unpacklo_pd(a, b);
-        let hi = |a, b| _mm512_unpackhi_pd(a, b);
-        let (t0, t1) = (lo(r[0], r[1]), hi(r[0], r[1]));
-        let (t2, t3) = (lo(r[2], r[3]), hi(r[2], r[3]));
-        let (t4, t5) = (lo(r[4], r[5]), hi(r[4], r[5]));
-        let (t6, t7) = (lo(r[6], r[7]), hi(r[6], r[7]));
-        let even = |a, b| _mm512_shuffle_f64x2::<0x88>(a, b);
-        let odd = |a, b| _mm512_shuffle_f64x2::<0xdd>(a, b);
-        let (u0, u1, u2, u3) = (even(t0, t2), even(t1, t3), odd(t0, t2), odd(t1, t3));
-        let (u4, u5, u6, u7) = (even(t4, t6), even(t5, t7), odd(t4, t6), odd(t5, t7));
-        [
-            even(u0, u4),
-            even(u1, u5),
-            even(u2, u6),
-            even(u3, u7),
-            odd(u0, u4),
-            odd(u1, u5),
-            odd(u2, u6),
-            odd(u3, u7),
-        ]
     }
 }
 

@@ -70,11 +70,7 @@ fn accumulate_body(z_segment: &[f64], nc: usize, p: usize, gram: &mut [f64], sum
     }
     // The newest block row of the older columns, G[(p, c), j] = G[j, (p, c)]: the kernel's
     // columns transposed, so that every column below is contiguous down to its end.
-    for j in 0..last {
-        for c in 0..nc {
-            gram[j * n_ext + last + c] = gram[(last + c) * n_ext + j];
-        }
-    }
+    newest_row_from_columns(gram, n_ext, nc);
     let z = |k: usize, c: usize| z_segment[k * nc + c];
     // Entry i < p·n_c of the extended regressor of the first window is z[i], and of the
     // window after the last one z[W·n_c + i]: the samples entering and leaving.
@@ -109,6 +105,31 @@ fn accumulate_body(z_segment: &[f64], nc: usize, p: usize, gram: &mut [f64], sum
             if b > 0 {
                 s += z(b - 1, c) - z(windows + b - 1, c);
             }
+        }
+    }
+}
+
+/// `G[(p, c), j] = G[j, (p, c)]` for every older column `j < p·n_c`: the newest block row
+/// from the newest block columns (`gram` is `n_ext × n_ext` column-major).
+///
+/// Where the processor has AVX-512, by 8 × 8 register transposes: one value at a time,
+/// with strided loads, took ~0.7 µs at the report size.
+fn newest_row_from_columns(gram: &mut [f64], n_ext: usize, nc: usize) {
+    assert!(gram.len() >= n_ext * n_ext && nc <= n_ext);
+    #[cfg(target_arch = "x86_64")]
+    if crate::avx512::available() {
+        // SAFETY: AVX-512F is present; the Gram is n_ext × n_ext (checked above).
+        unsafe { x86::newest_row_from_columns(gram.as_mut_ptr(), n_ext, nc) };
+        return;
+    }
+    newest_row_from_columns_portable(gram, n_ext, nc);
+}
+
+fn newest_row_from_columns_portable(gram: &mut [f64], n_ext: usize, nc: usize) {
+    let last = n_ext - nc;
+    for j in 0..last {
+        for c in 0..nc {
+            gram[j * n_ext + last + c] = gram[(last + c) * n_ext + j];
         }
     }
 }
@@ -160,11 +181,47 @@ fn newest_block_column_portable(z_segment: &[f64], nc: usize, p: usize, base: Ma
 mod x86 {
     //! The AVX-512 kernel of [`super::newest_block_column`].
 
-    use crate::avx512::{NB, mask};
+    use crate::avx512::{NB, mask, transpose};
     use std::arch::x86_64::{
-        _mm512_fmadd_pd, _mm512_mask_storeu_pd, _mm512_maskz_loadu_pd, _mm512_set1_pd,
+        __m512d, _mm512_fmadd_pd, _mm512_mask_storeu_pd, _mm512_maskz_loadu_pd, _mm512_set1_pd,
         _mm512_setzero_pd,
     };
+
+    /// [`super::newest_row_from_columns`]: eight rows of up to eight newest columns are
+    /// loaded as registers, transposed and stored as the eight older columns' newest rows.
+    #[target_feature(enable = "avx512f")]
+    pub(super) unsafe fn newest_row_from_columns(g: *mut f64, n_ext: usize, nc: usize) {
+        let last = n_ext - nc;
+        for c0 in (0..nc).step_by(NB) {
+            let width = (nc - c0).min(NB);
+            for j0 in (0..last).step_by(NB) {
+                let rows = (last - j0).min(NB);
+                let r: [__m512d; NB] = std::array::from_fn(|c| {
+                    if c < width {
+                        // SAFETY: rows j0 .. j0 + rows < last of column last + c0 + c < n_ext,
+                        // the rest masked.
+                        unsafe {
+                            _mm512_maskz_loadu_pd(mask(rows), g.add((last + c0 + c) * n_ext + j0))
+                        }
+                    } else {
+                        _mm512_setzero_pd()
+                    }
+                });
+                let t = transpose(r);
+                for (i, row) in t.iter().enumerate().take(rows) {
+                    // SAFETY: rows last + c0 .. last + c0 + width ≤ n_ext of column
+                    // j0 + i < last; disjoint from the rows read above.
+                    unsafe {
+                        _mm512_mask_storeu_pd(
+                            g.add((j0 + i) * n_ext + last + c0),
+                            mask(width),
+                            *row,
+                        )
+                    };
+                }
+            }
+        }
+    }
 
     /// 8-row chunks and columns per pass, at most: 4 × 6 = 24 accumulators, 10 loads per
     /// 24 FMAs.
@@ -302,6 +359,23 @@ mod tests {
                     assert_eq!(gram[j * n_ext + i].to_bits(), gram[i * n_ext + j].to_bits());
                 }
             }
+        }
+    }
+
+    /// The newest block row from the columns: the AVX-512 transposes (where they run)
+    /// copy exactly what the portable loop does, for channel counts below, at and above
+    /// one register and older parts with and without a partial chunk.
+    #[test]
+    fn newest_row_copies_equal() {
+        for (nc, p) in [(1, 1), (3, 2), (8, 1), (11, 8), (13, 3)] {
+            let n_ext = nc * (p + 1);
+            let g: Vec<f64> = (0..n_ext * n_ext).map(|i| i as f64 * 0.5 - 3.0).collect();
+            let (mut fast, mut portable) = (g.clone(), g.clone());
+            newest_row_from_columns(&mut fast, n_ext, nc);
+            newest_row_from_columns_portable(&mut portable, n_ext, nc);
+            assert_eq!(fast, portable, "nc {nc} p {p}");
+            let last = p * nc;
+            assert_eq!(portable[last + nc - 1], g[(n_ext - 1) * n_ext]);
         }
     }
 
