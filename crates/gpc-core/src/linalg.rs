@@ -441,13 +441,14 @@ mod ice_pair {
     //! x_min(i)]`. The arithmetic is the scalar pass's, lane by lane; only the dot
     //! products sum in another order.
 
+    use crate::avx512::mask;
     use std::arch::x86_64::{
         __m128d, _mm_add_pd, _mm_and_pd, _mm_blend_pd, _mm_blendv_pd, _mm_cmpge_pd, _mm_cmpgt_pd,
         _mm_cmplt_pd, _mm_cvtsd_f64, _mm_div_pd, _mm_loadu_pd, _mm_mul_pd, _mm_set1_pd,
         _mm_setzero_pd, _mm_sqrt_pd, _mm_storeu_pd, _mm_sub_pd, _mm_unpackhi_pd, _mm256_add_pd,
         _mm256_castpd256_pd128, _mm256_extractf128_pd, _mm512_add_pd, _mm512_castpd512_pd256,
-        _mm512_extractf64x4_pd, _mm512_fmadd_pd, _mm512_maskz_loadu_pd, _mm512_permutexvar_pd,
-        _mm512_set_epi64, _mm512_setzero_pd,
+        _mm512_extractf64x4_pd, _mm512_fmadd_pd, _mm512_loadu_pd, _mm512_maskz_loadu_pd,
+        _mm512_permutexvar_pd, _mm512_set_epi64, _mm512_setzero_pd,
     };
 
     /// Lane 0: the largest singular value's estimate; lane 1: the smallest's.
@@ -541,28 +542,51 @@ mod ice_pair {
     }
 
     /// `[Σ w_i x_max(i), Σ w_i x_min(i)]` over `x = [x_max(0), x_min(0), x_max(1), …]`.
+    ///
+    /// Eight entries of `w` a step, into two named accumulators: an array of two indexed
+    /// by the step's parity was kept on the stack, a store-forwarding wait in every FMA's
+    /// chain (~100 cycles a dot product at n = 96, each ICE step's dominant part).
     #[inline]
     #[target_feature(enable = "avx512f")]
     unsafe fn dot_pairs(w: &[f64], x: &[f64]) -> __m128d {
         let n = w.len().min(x.len() / 2);
-        // Entries 0, 0, 1, 1, 2, 2, 3, 3 of a four-entry load.
-        let dup = _mm512_set_epi64(3, 3, 2, 2, 1, 1, 0, 0);
-        let mut acc = [_mm512_setzero_pd(); 2];
+        // Entries 0, 0, 1, 1, 2, 2, 3, 3 and 4, 4, …, 7, 7 of an eight-entry load.
+        let lo = _mm512_set_epi64(3, 3, 2, 2, 1, 1, 0, 0);
+        let hi = _mm512_set_epi64(7, 7, 6, 6, 5, 5, 4, 4);
+        let (mut a0, mut a1) = (_mm512_setzero_pd(), _mm512_setzero_pd());
+        let (wp, xp) = (w.as_ptr(), x.as_ptr());
         let mut i = 0;
-        let mut q = 0;
-        while i < n {
-            let cnt = (n - i).min(4);
-            // SAFETY: lanes past the `cnt` entries left in `w` (pairs in `x`) are masked.
+        // SAFETY (loads): entries i .. i + 8 of `w` and pairs i .. i + 8 of `x` exist in
+        // the loop; in the tail, lanes past the entries left are masked.
+        while i + 8 <= n {
             unsafe {
-                let wv = _mm512_maskz_loadu_pd(((1u16 << cnt) - 1) as u8, w.as_ptr().add(i));
-                let xv =
-                    _mm512_maskz_loadu_pd(((1u32 << (2 * cnt)) - 1) as u8, x.as_ptr().add(2 * i));
-                acc[q] = _mm512_fmadd_pd(_mm512_permutexvar_pd(dup, wv), xv, acc[q]);
+                let wv = _mm512_loadu_pd(wp.add(i));
+                a0 = _mm512_fmadd_pd(
+                    _mm512_permutexvar_pd(lo, wv),
+                    _mm512_loadu_pd(xp.add(2 * i)),
+                    a0,
+                );
+                a1 = _mm512_fmadd_pd(
+                    _mm512_permutexvar_pd(hi, wv),
+                    _mm512_loadu_pd(xp.add(2 * i + 8)),
+                    a1,
+                );
             }
-            q ^= 1;
-            i += 4;
+            i += 8;
         }
-        let v = _mm512_add_pd(acc[0], acc[1]);
+        if i < n {
+            let cnt = n - i;
+            unsafe {
+                let wv = _mm512_maskz_loadu_pd(mask(cnt), wp.add(i));
+                let x0 = _mm512_maskz_loadu_pd(mask(2 * cnt), xp.add(2 * i));
+                a0 = _mm512_fmadd_pd(_mm512_permutexvar_pd(lo, wv), x0, a0);
+                if cnt > 4 {
+                    let x1 = _mm512_maskz_loadu_pd(mask(2 * cnt - 8), xp.add(2 * i + 8));
+                    a1 = _mm512_fmadd_pd(_mm512_permutexvar_pd(hi, wv), x1, a1);
+                }
+            }
+        }
+        let v = _mm512_add_pd(a0, a1);
         let h = _mm256_add_pd(_mm512_castpd512_pd256(v), _mm512_extractf64x4_pd::<1>(v));
         _mm_add_pd(_mm256_castpd256_pd128(h), _mm256_extractf128_pd::<1>(h))
     }

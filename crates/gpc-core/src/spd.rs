@@ -235,16 +235,51 @@ mod x86 {
         dims: Dims,
         k0: usize,
     ) -> Result<(), NotPositiveDefinite> {
+        let rows = dims.rows;
+        // The diagonal block's rows and the two chunks below it in one pass, then the
+        // remaining rows three chunks at a time. Each pass has a constant number of
+        // chunks, so that its accumulators are indexed statically and stay in registers
+        // (with a run-time count they went through the stack, a sixth of the kernel).
+        // SAFETY (all calls): the caller's bounds; rows k0.. exist.
+        let inv = unsafe {
+            match (rows - k0).div_ceil(NB) {
+                1 => diagonal_pass::<Q, 1>(p, dims, k0)?,
+                2 => diagonal_pass::<Q, 2>(p, dims, k0)?,
+                _ => diagonal_pass::<Q, 3>(p, dims, k0)?,
+            }
+        };
+        let mut i = k0 + ROW_CHUNKS * NB;
+        while i < rows {
+            let chunks = (rows - i).div_ceil(NB).min(ROW_CHUNKS);
+            unsafe {
+                match chunks {
+                    3 => below_pass::<Q, 3>(p, dims, k0, i, &inv),
+                    2 => below_pass::<Q, 2>(p, dims, k0, i, &inv),
+                    _ => below_pass::<Q, 1>(p, dims, k0, i, &inv),
+                }
+            }
+            i += chunks * NB;
+        }
+        Ok(())
+    }
+
+    /// The diagonal block at `k0` and the `R − 1` chunks below it: updated, the block
+    /// factored, the chunks solved with it. Returns the block's reciprocal pivots.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn diagonal_pass<const Q: usize, const R: usize>(
+        p: *mut f64,
+        dims: Dims,
+        k0: usize,
+    ) -> Result<[f64; NB], NotPositiveDefinite> {
         let Dims { ld, rows } = dims;
         // SAFETY (all pointer arithmetic below): every index is i + j·ld with i < rows
         // and j < n; vector accesses start at such an index and are masked to i < rows.
         let at = |i: usize, j: usize| unsafe { p.add(i + j * ld) };
-        // The diagonal block's rows and the two chunks below it in one pass (the entries
-        // above the diagonal it also computes are never read). Lanes below the block in
-        // its chunk (a last, narrow block) are factored along: the in-register
-        // elimination applies `L₁₁⁻ᵀ` to them too.
-        let first = (rows - k0).div_ceil(NB).min(ROW_CHUNKS);
-        let mut acc = unsafe { updated_rows::<Q>(p, dims, k0, k0, first) };
+        // (The entries above the diagonal the update also computes are never read. Lanes
+        // below the block in its chunk, a last narrow block, are factored along: the
+        // in-register elimination applies `L₁₁⁻ᵀ` to them too.)
+        let mut acc = unsafe { updated::<Q, R>(p, dims, k0, k0) };
         // The diagonal block, factored in registers column by column (right-looking): the
         // pivot comes from a lane broadcast, and each later column takes its update from
         // one FMA. Pivots are checked afterwards, in order: a failed one turns every later
@@ -272,21 +307,28 @@ mod x86 {
         for q in 0..Q {
             unsafe { _mm512_mask_storeu_pd(at(k0, k0 + q), mask(rows - k0), col[q]) };
         }
-        for r in 1..first {
-            unsafe { solve_chunk(p, dims, k0, k0 + r * NB, &mut acc[r], &inv) };
+        for (r, x) in acc.iter_mut().enumerate().skip(1) {
+            unsafe { solve_chunk(p, dims, k0, k0 + r * NB, x, &inv) };
         }
-        // The remaining rows below, three chunks at a time: update, then X ← X L₁₁⁻ᵀ in
-        // registers.
-        let mut i = k0 + first * NB;
-        while i < rows {
-            let chunks = (rows - i).div_ceil(NB).min(ROW_CHUNKS);
-            acc = unsafe { updated_rows::<Q>(p, dims, k0, i, chunks) };
-            for r in 0..chunks {
-                unsafe { solve_chunk(p, dims, k0, i + r * NB, &mut acc[r], &inv) };
-            }
-            i += chunks * NB;
+        Ok(inv)
+    }
+
+    /// `R` chunks of rows from `i`, below the diagonal block at `k0`: updated, then
+    /// `X ← X L₁₁⁻ᵀ` in registers.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn below_pass<const Q: usize, const R: usize>(
+        p: *mut f64,
+        dims: Dims,
+        k0: usize,
+        i: usize,
+        inv: &[f64; NB],
+    ) {
+        // SAFETY: the caller's bounds, as for `updated` and `solve_chunk`.
+        let mut acc = unsafe { updated::<Q, R>(p, dims, k0, i) };
+        for (r, x) in acc.iter_mut().enumerate() {
+            unsafe { solve_chunk(p, dims, k0, i + r * NB, x, inv) };
         }
-        Ok(())
     }
 
     /// Rows `row..row + 8` (masked to `rows`) of the panel: `X ← X L₁₁⁻ᵀ` on the updated
@@ -302,7 +344,7 @@ mod x86 {
         x: &mut [__m512d; Q],
         inv: &[f64; NB],
     ) {
-        // SAFETY: as in `block_column`.
+        // SAFETY: as in `diagonal_pass`.
         let at = |i: usize, j: usize| unsafe { p.add(i + j * ld) };
         let m = mask(rows - row);
         for c in 0..Q {
@@ -317,61 +359,44 @@ mod x86 {
         }
     }
 
-    /// [`updated`] for `chunks` (1 to [`ROW_CHUNKS`]) chunks from row `i`.
-    #[inline]
-    #[target_feature(enable = "avx512f")]
-    unsafe fn updated_rows<const Q: usize>(
-        p: *mut f64,
-        dims: Dims,
-        k0: usize,
-        i: usize,
-        chunks: usize,
-    ) -> [[__m512d; Q]; ROW_CHUNKS] {
-        // SAFETY: the caller's bounds, as for `updated`.
-        unsafe {
-            match chunks {
-                3 => updated::<Q, 3>(p, dims, k0, i),
-                2 => updated::<Q, 2>(p, dims, k0, i),
-                _ => updated::<Q, 1>(p, dims, k0, i),
-            }
-        }
-    }
-
     /// Rows `i..i + 8·R` (masked to `rows`) of columns `k0..k0 + Q` of `A − L Lᵀ`, with
     /// the sum over the `k0` factored columns to the left.
-    #[inline]
-    #[target_feature(enable = "avx512f")]
+    ///
+    /// Always inlined (into the passes, which have AVX-512 enabled; this function has no
+    /// target features of its own, which is what allows `inline(always)`): called, it
+    /// returned its 8·R registers through memory.
+    #[inline(always)]
     unsafe fn updated<const Q: usize, const R: usize>(
         p: *mut f64,
         Dims { ld, rows }: Dims,
         k0: usize,
         i: usize,
-    ) -> [[__m512d; Q]; ROW_CHUNKS] {
-        // SAFETY: as in `block_column`; rows i + 8r ≥ rows are fully masked off.
-        let at = |i: usize, j: usize| unsafe { p.add(i + j * ld) };
-        let mut masks = [0; ROW_CHUNKS];
-        for r in 0..R {
-            masks[r] = mask(rows.saturating_sub(i + r * NB));
-        }
-        let mut acc = [[_mm512_setzero_pd(); Q]; ROW_CHUNKS];
-        for r in 0..R {
-            for q in 0..Q {
-                acc[r][q] = unsafe { _mm512_maskz_loadu_pd(masks[r], at(i + r * NB, k0 + q)) };
-            }
-        }
-        for c in 0..k0 {
-            let mut x = [_mm512_setzero_pd(); ROW_CHUNKS];
+    ) -> [[__m512d; Q]; R] {
+        // SAFETY: as in `diagonal_pass`; rows i + 8r ≥ rows are fully masked off. The
+        // intrinsics run where AVX-512F is enabled, the callers' context.
+        unsafe {
+            let at = |i: usize, j: usize| p.add(i + j * ld);
+            let masks: [_; R] = std::array::from_fn(|r| mask(rows.saturating_sub(i + r * NB)));
+            let mut acc = [[_mm512_setzero_pd(); Q]; R];
             for r in 0..R {
-                x[r] = unsafe { _mm512_maskz_loadu_pd(masks[r], at(i + r * NB, c)) };
-            }
-            for q in 0..Q {
-                let l = _mm512_set1_pd(unsafe { *at(k0 + q, c) });
-                for r in 0..R {
-                    acc[r][q] = _mm512_fnmadd_pd(x[r], l, acc[r][q]);
+                for q in 0..Q {
+                    acc[r][q] = _mm512_maskz_loadu_pd(masks[r], at(i + r * NB, k0 + q));
                 }
             }
+            for c in 0..k0 {
+                let mut x = [_mm512_setzero_pd(); R];
+                for r in 0..R {
+                    x[r] = _mm512_maskz_loadu_pd(masks[r], at(i + r * NB, c));
+                }
+                for q in 0..Q {
+                    let l = _mm512_set1_pd(*at(k0 + q, c));
+                    for r in 0..R {
+                        acc[r][q] = _mm512_fnmadd_pd(x[r], l, acc[r][q]);
+                    }
+                }
+            }
+            acc
         }
-        acc
     }
 
     /// `L y = b` in place, forward by 8 × 8 blocks; `L` is `n × n` with leading dimension
@@ -435,60 +460,86 @@ mod x86 {
     /// `L`, contiguous, so the solved part enters by dot products.
     #[target_feature(enable = "avx512f")]
     pub(super) unsafe fn solve_lower_transpose(lp: *const f64, ld: usize, n: usize, b: &mut [f64]) {
-        let k = b.len() / n;
-        let bp = b.as_mut_ptr();
-        // SAFETY: as in `solve_lower`.
-        let lat = |i: usize, j: usize| unsafe { lp.add(i + j * ld) };
-        let bat = |i: usize, r: usize| unsafe { bp.add(i + r * n) };
         let mut k0 = (n - 1) / NB * NB;
         loop {
-            let kb = NB.min(n - k0);
-            let mb = mask(kb);
-            let s0 = k0 + kb;
-            // The diagonal block of Lᵀ by columns from the last: column c of Lᵀ is row c
-            // of L (strided, gathered once per block), pre-scaled as in `solve_lower`.
-            let inv = unsafe { diagonal_reciprocals(lp, ld, k0, kb) };
-            let mut rows = [[0.0; NB]; NB];
-            for c in 1..kb {
-                for c2 in 0..c {
-                    rows[c][c2] = unsafe { *lat(k0 + c, k0 + c2) };
+            // SAFETY: k0 + kb ≤ n, the caller's bounds.
+            unsafe {
+                match n - k0 {
+                    1 => backward_block::<1>(lp, ld, n, b, k0),
+                    2 => backward_block::<2>(lp, ld, n, b, k0),
+                    3 => backward_block::<3>(lp, ld, n, b, k0),
+                    4 => backward_block::<4>(lp, ld, n, b, k0),
+                    5 => backward_block::<5>(lp, ld, n, b, k0),
+                    6 => backward_block::<6>(lp, ld, n, b, k0),
+                    7 => backward_block::<7>(lp, ld, n, b, k0),
+                    _ => backward_block::<8>(lp, ld, n, b, k0),
                 }
-            }
-            let mut cols = [_mm512_setzero_pd(); NB];
-            for c in 1..kb {
-                let row = unsafe { _mm512_maskz_loadu_pd(mask(c), rows[c].as_ptr()) };
-                cols[c] = _mm512_mul_pd(row, lane(inv, c));
-            }
-            for r in 0..k {
-                let mut v = unsafe { _mm512_maskz_loadu_pd(mb, bat(k0, r)) };
-                if s0 < n {
-                    // From the last chunk back to the one just solved, so that only the
-                    // last product of each sum waits for the previous block.
-                    let mut acc = [_mm512_setzero_pd(); NB];
-                    let mut i = s0 + (n - 1 - s0) / NB * NB;
-                    loop {
-                        let m = mask(n - i);
-                        let x = unsafe { _mm512_maskz_loadu_pd(m, bat(i, r)) };
-                        for c in 0..kb {
-                            let lv = unsafe { _mm512_maskz_loadu_pd(m, lat(i, k0 + c)) };
-                            acc[c] = _mm512_fmadd_pd(lv, x, acc[c]);
-                        }
-                        if i == s0 {
-                            break;
-                        }
-                        i -= NB;
-                    }
-                    v = _mm512_sub_pd(v, sum_lanes(acc));
-                }
-                for c in (1..kb).rev() {
-                    v = _mm512_fnmadd_pd(cols[c], lane(v, c), v);
-                }
-                unsafe { _mm512_mask_storeu_pd(bat(k0, r), mb, _mm512_mul_pd(v, inv)) };
             }
             if k0 == 0 {
                 break;
             }
             k0 -= NB;
+        }
+    }
+
+    /// Rows `k0 .. k0 + KB` of the backward sweep. `KB` is a constant so that the
+    /// block's registers (its pre-scaled columns and the sums' accumulators) are indexed
+    /// statically: with a run-time width they were kept on the stack.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn backward_block<const KB: usize>(
+        lp: *const f64,
+        ld: usize,
+        n: usize,
+        b: &mut [f64],
+        k0: usize,
+    ) {
+        let k = b.len() / n;
+        let bp = b.as_mut_ptr();
+        // SAFETY: as in `solve_lower`.
+        let lat = |i: usize, j: usize| unsafe { lp.add(i + j * ld) };
+        let bat = |i: usize, r: usize| unsafe { bp.add(i + r * n) };
+        let mb = mask(KB);
+        let s0 = k0 + KB;
+        // The diagonal block of Lᵀ by columns from the last: column c of Lᵀ is row c of L
+        // (strided, gathered once per block), pre-scaled as in `solve_lower`.
+        let inv = unsafe { diagonal_reciprocals(lp, ld, k0, KB) };
+        let mut rows = [[0.0; NB]; NB];
+        for c in 1..KB {
+            for c2 in 0..c {
+                rows[c][c2] = unsafe { *lat(k0 + c, k0 + c2) };
+            }
+        }
+        let mut cols = [_mm512_setzero_pd(); KB];
+        for c in 1..KB {
+            let row = unsafe { _mm512_maskz_loadu_pd(mask(c), rows[c].as_ptr()) };
+            cols[c] = _mm512_mul_pd(row, lane(inv, c));
+        }
+        for r in 0..k {
+            let mut v = unsafe { _mm512_maskz_loadu_pd(mb, bat(k0, r)) };
+            if s0 < n {
+                // From the last chunk back to the one just solved, so that only the last
+                // product of each sum waits for the previous block.
+                let mut acc = [_mm512_setzero_pd(); NB];
+                let mut i = s0 + (n - 1 - s0) / NB * NB;
+                loop {
+                    let m = mask(n - i);
+                    let x = unsafe { _mm512_maskz_loadu_pd(m, bat(i, r)) };
+                    for c in 0..KB {
+                        let lv = unsafe { _mm512_maskz_loadu_pd(m, lat(i, k0 + c)) };
+                        acc[c] = _mm512_fmadd_pd(lv, x, acc[c]);
+                    }
+                    if i == s0 {
+                        break;
+                    }
+                    i -= NB;
+                }
+                v = _mm512_sub_pd(v, sum_lanes(acc));
+            }
+            for c in (1..KB).rev() {
+                v = _mm512_fnmadd_pd(cols[c], lane(v, c), v);
+            }
+            unsafe { _mm512_mask_storeu_pd(bat(k0, r), mb, _mm512_mul_pd(v, inv)) };
         }
     }
 
