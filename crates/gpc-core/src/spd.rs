@@ -175,6 +175,22 @@ mod x86 {
     use super::NotPositiveDefinite;
     use crate::avx512::{NB, lane, mask, sum_lanes};
 
+    /// `f::<W>(args)` for the block width `W = min(rows, 8)`, a constant.
+    macro_rules! by_width {
+        ($rows:expr, $f:ident($($arg:expr),*)) => {
+            match $rows {
+                1 => $f::<1>($($arg),*),
+                2 => $f::<2>($($arg),*),
+                3 => $f::<3>($($arg),*),
+                4 => $f::<4>($($arg),*),
+                5 => $f::<5>($($arg),*),
+                6 => $f::<6>($($arg),*),
+                7 => $f::<7>($($arg),*),
+                _ => $f::<8>($($arg),*),
+            }
+        };
+    }
+
     /// 8-row chunks updated together: 24 accumulators share each broadcast of the factor.
     const ROW_CHUNKS: usize = 3;
     use std::arch::x86_64::{
@@ -204,16 +220,7 @@ mod x86 {
             let kb = NB.min(n - k0);
             // SAFETY: k0 + kb ≤ n ≤ rows, the caller's bounds.
             unsafe {
-                match kb {
-                    8 => block_column::<8>(p, m, k0)?,
-                    7 => block_column::<7>(p, m, k0)?,
-                    6 => block_column::<6>(p, m, k0)?,
-                    5 => block_column::<5>(p, m, k0)?,
-                    4 => block_column::<4>(p, m, k0)?,
-                    3 => block_column::<3>(p, m, k0)?,
-                    2 => block_column::<2>(p, m, k0)?,
-                    _ => block_column::<1>(p, m, k0)?,
-                }
+                by_width!(n - k0, block_column(p, m, k0))?;
             }
             k0 += kb;
         }
@@ -403,56 +410,68 @@ mod x86 {
     /// `ld`, `b` is `n × k`.
     #[target_feature(enable = "avx512f")]
     pub(super) unsafe fn solve_lower(lp: *const f64, ld: usize, n: usize, b: &mut [f64]) {
+        let mut k0 = 0;
+        while k0 < n {
+            // SAFETY: k0 + kb ≤ n, the caller's bounds.
+            unsafe { by_width!(n - k0, forward_block(lp, ld, n, b, k0)) };
+            k0 += NB;
+        }
+    }
+
+    /// Rows `k0 .. k0 + KB` of the forward sweep and their update of the rows below;
+    /// `KB` constant for the reason given at [`backward_block`].
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn forward_block<const KB: usize>(
+        lp: *const f64,
+        ld: usize,
+        n: usize,
+        b: &mut [f64],
+        k0: usize,
+    ) {
         let k = b.len() / n;
         let bp = b.as_mut_ptr();
         // SAFETY (all pointer arithmetic below): indices i + j·ld (factor) or i + j·n
         // (right-hand sides) with i < n and j < n or j < k; vector tails are masked.
         let lat = |i: usize, j: usize| unsafe { lp.add(i + j * ld) };
         let bat = |i: usize, r: usize| unsafe { bp.add(i + r * n) };
-        let mut k0 = 0;
-        while k0 < n {
-            let kb = NB.min(n - k0);
-            let mb = mask(kb);
-            // The diagonal block by columns, all 8 rows in one register: lane c is
-            // final once the columns before it are subtracted, so the chain per column
-            // is one lane broadcast and one FMA. The columns are pre-scaled by 1/L_cc,
-            // and the solution is the final register times those reciprocals.
-            let inv = unsafe { diagonal_reciprocals(lp, ld, k0, kb) };
-            let mut cols = [_mm512_setzero_pd(); NB];
-            for c in 0..kb {
-                let below = mb & !mask(c + 1);
-                let col = unsafe { _mm512_maskz_loadu_pd(below, lat(k0, k0 + c)) };
-                cols[c] = _mm512_mul_pd(col, lane(inv, c));
+        let mb = mask(KB);
+        // The diagonal block by columns, all 8 rows in one register: lane c is final once
+        // the columns before it are subtracted, so the chain per column is one lane
+        // broadcast and one FMA. The columns are pre-scaled by 1/L_cc, and the solution
+        // is the final register times those reciprocals.
+        let inv = unsafe { diagonal_reciprocals(lp, ld, k0, KB) };
+        let mut cols = [_mm512_setzero_pd(); KB];
+        for c in 0..KB {
+            let below = mb & !mask(c + 1);
+            let col = unsafe { _mm512_maskz_loadu_pd(below, lat(k0, k0 + c)) };
+            cols[c] = _mm512_mul_pd(col, lane(inv, c));
+        }
+        for r in 0..k {
+            let mut v = unsafe { _mm512_maskz_loadu_pd(mb, bat(k0, r)) };
+            for c in 0..KB {
+                v = _mm512_fnmadd_pd(cols[c], lane(v, c), v);
+            }
+            unsafe { _mm512_mask_storeu_pd(bat(k0, r), mb, _mm512_mul_pd(v, inv)) };
+        }
+        // The rows below: a rank-KB update (KB < 8 only for the last block, which has
+        // none).
+        let mut i = k0 + KB;
+        while i < n {
+            let m = mask(n - i);
+            let mut x = [_mm512_setzero_pd(); KB];
+            for c in 0..KB {
+                x[c] = unsafe { _mm512_maskz_loadu_pd(m, lat(i, k0 + c)) };
             }
             for r in 0..k {
-                let mut v = unsafe { _mm512_maskz_loadu_pd(mb, bat(k0, r)) };
-                for c in 0..kb {
-                    v = _mm512_fnmadd_pd(cols[c], lane(v, c), v);
+                let mut acc = unsafe { _mm512_maskz_loadu_pd(m, bat(i, r)) };
+                for c in 0..KB {
+                    let y = _mm512_set1_pd(unsafe { *bat(k0 + c, r) });
+                    acc = _mm512_fnmadd_pd(x[c], y, acc);
                 }
-                unsafe { _mm512_mask_storeu_pd(bat(k0, r), mb, _mm512_mul_pd(v, inv)) };
+                unsafe { _mm512_mask_storeu_pd(bat(i, r), m, acc) };
             }
-            let s0 = k0 + kb;
-            if s0 == n {
-                break;
-            }
-            let mut i = s0;
-            while i < n {
-                let m = mask(n - i);
-                let mut x = [_mm512_setzero_pd(); NB];
-                for c in 0..NB {
-                    x[c] = unsafe { _mm512_maskz_loadu_pd(m, lat(i, k0 + c)) };
-                }
-                for r in 0..k {
-                    let mut acc = unsafe { _mm512_maskz_loadu_pd(m, bat(i, r)) };
-                    for c in 0..NB {
-                        let y = _mm512_set1_pd(unsafe { *bat(k0 + c, r) });
-                        acc = _mm512_fnmadd_pd(x[c], y, acc);
-                    }
-                    unsafe { _mm512_mask_storeu_pd(bat(i, r), m, acc) };
-                }
-                i += NB;
-            }
-            k0 += NB;
+            i += NB;
         }
     }
 
@@ -463,18 +482,7 @@ mod x86 {
         let mut k0 = (n - 1) / NB * NB;
         loop {
             // SAFETY: k0 + kb ≤ n, the caller's bounds.
-            unsafe {
-                match n - k0 {
-                    1 => backward_block::<1>(lp, ld, n, b, k0),
-                    2 => backward_block::<2>(lp, ld, n, b, k0),
-                    3 => backward_block::<3>(lp, ld, n, b, k0),
-                    4 => backward_block::<4>(lp, ld, n, b, k0),
-                    5 => backward_block::<5>(lp, ld, n, b, k0),
-                    6 => backward_block::<6>(lp, ld, n, b, k0),
-                    7 => backward_block::<7>(lp, ld, n, b, k0),
-                    _ => backward_block::<8>(lp, ld, n, b, k0),
-                }
-            }
+            unsafe { by_width!(n - k0, backward_block(lp, ld, n, b, k0)) };
             if k0 == 0 {
                 break;
             }
