@@ -318,14 +318,24 @@ mod x86 {
                     flat[w * A + a] = acc[w][a];
                 }
             }
-            let mut sums = [0.0; FLAT];
-            for h in 0..(W * A).div_ceil(NB) {
-                let v = sum_lanes(std::array::from_fn(|i| flat[h * NB + i]));
-                unsafe { _mm512_storeu_pd(sums.as_mut_ptr().add(h * NB), v) };
-            }
-            for w in 0..live {
-                out[(k + w) * m + a0..(k + w) * m + a0 + A]
-                    .copy_from_slice(&sums[w * A..w * A + A]);
+            if A == m && live == W && (W * A).is_multiple_of(NB) {
+                // All outputs of a whole block: the sums in `flat` order are the block's
+                // stretch of the window-major residual, stored straight from the trees.
+                for h in 0..W * A / NB {
+                    let v = sum_lanes(std::array::from_fn(|i| flat[h * NB + i]));
+                    // SAFETY: entries k·m + 8h .. + 8 lie inside the block's W·m.
+                    unsafe { _mm512_storeu_pd(out.as_mut_ptr().add(k * m + h * NB), v) };
+                }
+            } else {
+                let mut sums = [0.0; FLAT];
+                for h in 0..(W * A).div_ceil(NB) {
+                    let v = sum_lanes(std::array::from_fn(|i| flat[h * NB + i]));
+                    unsafe { _mm512_storeu_pd(sums.as_mut_ptr().add(h * NB), v) };
+                }
+                for w in 0..live {
+                    out[(k + w) * m + a0..(k + w) * m + a0 + A]
+                        .copy_from_slice(&sums[w * A..w * A + A]);
+                }
             }
             k += W;
         }
