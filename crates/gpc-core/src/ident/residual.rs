@@ -398,9 +398,11 @@ mod x86 {
         let windows = r.len() / m;
         let masks: [_; E] = std::array::from_fn(|e| mask(n_ext.saturating_sub((c0 + e) * NB)));
         let mut acc = [[_mm512_setzero_pd(); A]; E];
-        let zp = z.as_ptr();
+        let (zp, rp) = (z.as_ptr(), r.as_ptr());
         for k in 0..windows {
-            let rk: [__m512d; A] = std::array::from_fn(|a| _mm512_set1_pd(r[k * m + a0 + a]));
+            // SAFETY: entries k·m + a0 + a < windows·m = r.len() (a0 + A ≤ m).
+            let rk: [__m512d; A] =
+                std::array::from_fn(|a| _mm512_set1_pd(unsafe { *rp.add(k * m + a0 + a) }));
             for e in 0..E {
                 // SAFETY: window k's entries below n_ext are inside `z` (caller's bound);
                 // lanes at or past n_ext are masked off.
