@@ -287,22 +287,21 @@ mod x86 {
         // below the block in its chunk, a last narrow block, are factored along: the
         // in-register elimination applies `L₁₁⁻ᵀ` to them too.)
         let mut acc = unsafe { updated::<Q, R>(p, dims, k0, k0) };
-        // The diagonal block, factored in registers column by column (right-looking): the
-        // pivot comes from a lane broadcast, and each later column takes its update from
-        // one FMA. Pivots are checked afterwards, in order: a failed one turns every later
-        // pivot into NaN, so the first failure found is the true one.
+        // The diagonal block, factored in registers column by column (right-looking) on
+        // unscaled columns `u_c = √d_c · L[:, c]`: each later column takes its update
+        // `u_c · (u_c[c₂] / d_c)` from one FMA, so the chain from one pivot to the next
+        // holds a division but no square root; the columns are scaled by `1/√d_c`
+        // afterwards, all at once. Pivots are checked afterwards too, in order: a failed
+        // one turns every later pivot into NaN, so the first failure found is the true one.
         let mut pivots = [0.0; NB];
-        let mut inv = [0.0; NB];
         let col = &mut acc[0];
         for c in 0..Q {
             let d = _mm512_cvtsd_f64(lane(col[c], c));
             pivots[c] = d;
-            let s = d.sqrt();
-            inv[c] = 1.0 / s;
-            let scaled = _mm512_mul_pd(col[c], _mm512_set1_pd(inv[c]));
-            col[c] = _mm512_mask_blend_pd(1 << c, scaled, _mm512_set1_pd(s));
+            let inv_d = _mm512_set1_pd(1.0 / d);
             for c2 in c + 1..Q {
-                col[c2] = _mm512_fnmadd_pd(col[c], lane(col[c], c2), col[c2]);
+                let factor = _mm512_mul_pd(lane(col[c], c2), inv_d);
+                col[c2] = _mm512_fnmadd_pd(col[c], factor, col[c2]);
             }
         }
         if let Some(c) = pivots[..Q]
@@ -310,6 +309,13 @@ mod x86 {
             .position(|d| !(*d > 0.0 && d.is_finite()))
         {
             return Err(NotPositiveDefinite { column: k0 + c });
+        }
+        let mut inv = [0.0; NB];
+        for c in 0..Q {
+            let s = pivots[c].sqrt();
+            inv[c] = 1.0 / s;
+            let scaled = _mm512_mul_pd(col[c], _mm512_set1_pd(inv[c]));
+            col[c] = _mm512_mask_blend_pd(1 << c, scaled, _mm512_set1_pd(s));
         }
         for q in 0..Q {
             unsafe { _mm512_mask_storeu_pd(at(k0, k0 + q), mask(rows - k0), col[q]) };
