@@ -17,7 +17,10 @@
 //!   accumulators share each broadcast of the factor; one read and one write per entry: a
 //!   right-looking version, which rewrites the trailing matrix after every panel, was
 //!   30 % slower), its diagonal block is factored in registers (a lane broadcast gives each
-//!   pivot) and the rows below it are solved while still in registers;
+//!   pivot; the elimination runs on unscaled columns, so that only a division, not a
+//!   square root, lies between one pivot and the next) and the rows below it are solved
+//!   while still in registers. Rows below the square part are more rows of every block
+//!   column: right-hand sides placed there as `bᵀ` come out forward-solved;
 //! - the solves sweep `L y = b` forward by blocks (diagonal block, then a rank-8 update of
 //!   the rows below) and `Lᵀ x = y` backward (dot products of `L`'s contiguous columns
 //!   with the solved part, summed by one transposing add tree, then the diagonal block).
@@ -28,10 +31,13 @@
 //! Measured in isolation at n = 96 (copy of the input excluded): factorisation 7.2 µs
 //! against faer's 15.4 µs; both sweeps for three right-hand sides 2.8 µs against 5.9 µs.
 //!
-//! Layout: `n × n` column-major with leading dimension `n`; only the lower triangle is
-//! read. The factor overwrites it; the strict upper triangle is left unspecified (nothing
-//! reads it: zeroing it cost 0.6 µs a fit at the report size). Right-hand
-//! sides are `n × k` column-major.
+//! Layout: column-major with unit row stride and any leading dimension (the Gram path
+//! factors the extended Gram in place, `(n + m) × n` inside `n_ext × n_ext`); only the
+//! lower triangle of the square part is read. The factor overwrites it; the strict upper
+//! triangle is left unspecified (nothing reads it: zeroing it cost 0.6 µs a fit at the
+//! report size). Right-hand sides are `n × k` column-major. Block widths and chunk counts
+//! are constants in every kernel (`by_width!`), so that the registers they index stay
+//! registers.
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::{

@@ -101,12 +101,7 @@ pub(crate) fn normal_equations(
     // indices), then the centring as one pass.
     // Rows `from..` of one column: the parts of the runs at or below `from`.
     let gather = |src: &[f64], dst: &mut [f64], shift: f64, from: usize| {
-        let mut pos = 0;
-        for &(start, len) in &layout.regressor_runs {
-            let skip = from.saturating_sub(pos).min(len);
-            dst[pos + skip..pos + len].copy_from_slice(&src[start + skip..start + len]);
-            pos += len;
-        }
+        gather_runs(src, dst, &layout.regressor_runs, from);
         if centre {
             for (d, mu) in dst[from..].iter_mut().zip(&reg_mean[from..]) {
                 *d -= shift * mu;
@@ -146,6 +141,17 @@ pub(crate) fn normal_equations(
         yy,
         reg_mean,
         tgt_mean,
+    }
+}
+
+/// Rows `from..` of a column gathered from an extended Gram column `src` by `runs` of
+/// consecutive extended indices (see [`Layout::regressor_runs`]): slice copies.
+fn gather_runs(src: &[f64], dst: &mut [f64], runs: &[(usize, usize)], from: usize) {
+    let mut pos = 0;
+    for &(start, len) in runs {
+        let skip = from.saturating_sub(pos).min(len);
+        dst[pos + skip..pos + len].copy_from_slice(&src[start + skip..start + len]);
+        pos += len;
     }
 }
 
@@ -222,13 +228,8 @@ impl FactorInput {
         for (j, ej) in layout.gram_regressors().enumerate() {
             let src = &gram[ej * n_ext..(ej + 1) * n_ext];
             let dst = &mut buf[j * rows..(j + 1) * rows];
-            // Rows j.. of the column: the parts of the runs at or below the diagonal.
-            let mut pos = 0;
-            for &(start, len) in &layout.gram_runs {
-                let skip = j.saturating_sub(pos).min(len);
-                dst[pos + skip..pos + len].copy_from_slice(&src[start + skip..start + len]);
-                pos += len;
-            }
+            // Rows j.. of the column: at or below the diagonal.
+            gather_runs(src, dst, &layout.gram_runs, j);
             for (d, &t) in dst[n..].iter_mut().zip(&layout.targets) {
                 *d = src[t];
             }
