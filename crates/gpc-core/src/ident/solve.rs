@@ -127,13 +127,7 @@ pub(crate) fn normal_equations(
         .zip(&tgt_mean)
         .map(|(&t, mu)| gram[(t, t)] - weight * mu * mu)
         .collect();
-    let tss = tgt
-        .iter()
-        .map(|&t| {
-            let mu = sums[t] / weight;
-            (gram[(t, t)] - weight * mu * mu).max(0.0)
-        })
-        .collect();
+    let tss = target_tss(tgt, |t| gram[(t, t)], sums, weight);
     NormalEquations {
         a,
         b,
@@ -142,6 +136,23 @@ pub(crate) fn normal_equations(
         reg_mean,
         tgt_mean,
     }
+}
+
+/// Each target's sum of squares about its window mean, `Σy² − wȳ²` (never negative),
+/// from the extended Gram's diagonal entry `gram_diag(t)` and the window sums.
+fn target_tss(
+    targets: &[usize],
+    gram_diag: impl Fn(usize) -> f64,
+    sums: &[f64],
+    weight: f64,
+) -> Vec<f64> {
+    targets
+        .iter()
+        .map(|&t| {
+            let mu = sums[t] / weight;
+            (gram_diag(t) - weight * mu * mu).max(0.0)
+        })
+        .collect()
 }
 
 /// Rows `from..` of a column gathered from an extended Gram column `src` by `runs` of
@@ -345,14 +356,7 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
     let w = windows as f64;
     let n = layout.regressors.len();
     let mean = |e: usize| if spec.remove_mean { sums[e] / w } else { 0.0 };
-    let tss = layout
-        .targets
-        .iter()
-        .map(|&t| {
-            let mu = sums[t] / w;
-            (g[t * n_ext + t] - w * mu * mu).max(0.0)
-        })
-        .collect();
+    let tss = target_tss(&layout.targets, |t| g[t * n_ext + t], &sums, w);
     // In the Gram path's order (ascending extended index) throughout; θ is put back in
     // the order of V at the end.
     let order: Vec<usize> = layout.gram_regressors().collect();
