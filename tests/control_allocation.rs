@@ -1,26 +1,43 @@
 //! `step` of the runtime controllers allocates nothing: a counting global allocator
 //! watches a run of steps after the first one.
+//!
+//! Only the stepping thread's allocations are counted: the test harness's own thread
+//! allocates now and then (seen under load: 4 allocations, none of them the controllers'),
+//! which made a process-wide count fail spuriously.
 
 use gpc_core::ArxModel;
 use gpc_core::control::{
     BilinearGpc, BilinearSettings, GpcController, GpcGains, GpcSettings, Variant, WarmUp,
 };
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 struct Counting;
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    /// Whether this thread's allocations are counted (constant-initialised, so reading it
+    /// inside the allocator allocates nothing).
+    static WATCHED: Cell<bool> = const { Cell::new(false) };
+}
+
+fn count() {
+    if WATCHED.with(Cell::get) {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+    }
+}
+
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -58,6 +75,7 @@ fn runtime_steps_allocate_nothing() {
     // First steps may size lazily-initialised internals (none expected, but not asserted).
     gpc.step(&y, &d, &preview).unwrap();
     bgpc.step(&y).unwrap();
+    WATCHED.with(|w| w.set(true));
     let before = ALLOCATIONS.load(Ordering::SeqCst);
     for k in 0..200 {
         let s = (k as f64 * 0.1).sin();
@@ -66,6 +84,7 @@ fn runtime_steps_allocate_nothing() {
         std::hint::black_box(bgpc.step(&yk).unwrap());
     }
     let after = ALLOCATIONS.load(Ordering::SeqCst);
+    WATCHED.with(|w| w.set(false));
     assert_eq!(
         after - before,
         0,

@@ -1,6 +1,9 @@
-//! `step` allocates nothing (counted with a global allocator).
+//! `step` allocates nothing (counted with a global allocator, on the stepping thread only:
+//! the test harness's own thread allocates now and then, which made a process-wide count
+//! fail spuriously under load).
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use vehicle_dyn::road::{WheelInputs, perryman3_surrogate};
 use vehicle_dyn::{
@@ -9,9 +12,16 @@ use vehicle_dyn::{
 
 struct Counting;
 static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    /// Whether this thread's allocations are counted (constant-initialised, so reading it
+    /// inside the allocator allocates nothing).
+    static WATCHED: Cell<bool> = const { Cell::new(false) };
+}
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        if WATCHED.with(Cell::get) {
+            ALLOCS.fetch_add(1, Ordering::SeqCst);
+        }
         unsafe { System.alloc(l) }
     }
     unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
@@ -46,6 +56,7 @@ fn step_and_measure_do_not_allocate() {
     let mut e0 = Lag(0.0);
     let mut e1 = Lag(0.0);
     let mut d = [[0.0; 4]; 8];
+    WATCHED.with(|w| w.set(true));
     let before = ALLOCS.load(Ordering::SeqCst);
     for k in 0..500 {
         car.step(&road, &[100.0; 4], &mut [Some(&mut e0), None, None, None])
@@ -55,5 +66,6 @@ fn step_and_measure_do_not_allocate() {
         road.preview(k as f64 * 0.01, 0.01, &mut d);
     }
     let after = ALLOCS.load(Ordering::SeqCst);
+    WATCHED.with(|w| w.set(false));
     assert_eq!(after - before, 0, "allocations during stepping");
 }
