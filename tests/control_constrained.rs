@@ -1,10 +1,11 @@
 //! Constrained GPC: the QP oracle of gpc.md §6, loose bounds, fallbacks and 10 000
 //! random property cases with zero limit violations.
 
+use faer::linalg::solvers::Solve;
 use faer::{Mat, mat};
 use gpc_core::control::{
     ConstrainedGpc, ConstrainedStatus, ConstraintHandling, ConstraintSettings, GpcController,
-    GpcGains, GpcSettings, Passivity, PassivityMode, Variant, WarmUp, Weight,
+    GpcGains, GpcSettings, OutputConstraint, Passivity, PassivityMode, Variant, WarmUp, Weight,
 };
 use gpc_core::{ArxCoefficients, ArxModel};
 use proptest::prelude::*;
@@ -281,4 +282,162 @@ fn sequential_passivity_solves_and_keeps_the_applied_move_passive() {
         "sequential passivity: {solved} QP solves in 60 steps, {differ} commands differ from first-move mode"
     );
     assert!(solved > 0, "the test never exercised the QP");
+}
+
+fn output_bounded(max_abs: f64) -> ConstrainedGpc {
+    let s = GpcSettings::default()
+        .variant(Variant::Implicit)
+        .horizons(3, 3, 0)
+        .q1(Weight::Scalar(1.0))
+        .r1_scalar(0.1)
+        .warm_up(WarmUp::ZeroHistory)
+        .output_constraints(vec![OutputConstraint { output: 0, max_abs }]);
+    let g = GpcGains::new(&oracle_model(), &s).unwrap();
+    ConstrainedGpc::new(g, ConstraintSettings::symmetric(1, 10.0)).unwrap()
+}
+
+/// |y(t+j)| ≤ 1: the unconstrained law of gpc.md §4.6 predicts y(t) = 1.216299, so the
+/// bound on y(t) is active and the others are not. The soft QP must return the solution of
+/// the equality-constrained problem (KKT system solved directly), with no slack.
+#[test]
+fn output_bound_matches_the_equality_constrained_kkt_solution() {
+    let mut c = output_bounded(1.0);
+    at_history(&mut c);
+    assert!(
+        matches!(c.status(), ConstrainedStatus::Solved { .. }),
+        "{:?}",
+        c.status()
+    );
+    let g = oracle_gains();
+    let f = mat![[2.36], [3.09], [2.983]];
+    // [2H aᵀ; a 0] [x; λ] = [−2TᵀQf; 1 − f₀], a = first row of T.
+    let t = &g.prediction.t;
+    let rhs_top = (t.transpose() * &f) * faer::Scale(-2.0);
+    let kkt = Mat::from_fn(4, 4, |i, j| match (i < 3, j < 3) {
+        (true, true) => 2.0 * g.h[(i, j)],
+        (true, false) => t[(0, i)],
+        (false, true) => t[(0, j)],
+        (false, false) => 0.0,
+    });
+    let rhs = Mat::from_fn(
+        4,
+        1,
+        |i, _| if i < 3 { rhs_top[(i, 0)] } else { 1.0 - 2.36 },
+    );
+    let sol = kkt.partial_piv_lu().solve(&rhs);
+    for (i, &x) in c.future_commands().iter().enumerate() {
+        assert!(
+            (x - sol[(i, 0)]).abs() < 1e-6,
+            "u_f[{i}] = {x}, KKT {}",
+            sol[(i, 0)]
+        );
+    }
+    let uf = Mat::from_fn(3, 1, |i, _| c.future_commands()[i]);
+    let yf = t * &uf + &f;
+    for j in 0..3 {
+        assert!(yf[(j, 0)].abs() <= 1.0 + 1e-6, "y_f = {yf:?}");
+    }
+    assert!(c.output_slack()[0] < 1e-6, "slack {:?}", c.output_slack());
+}
+
+/// A bound no command can meet (|y| ≤ −0.1, as a margin larger than the travel gives)
+/// still yields a finite move, and the slack says by how much the bound is missed.
+#[test]
+fn infeasible_output_bound_returns_a_move_and_reports_slack() {
+    let mut c = output_bounded(-0.1);
+    let u = at_history(&mut c);
+    assert!(u.is_finite());
+    assert!(
+        matches!(c.status(), ConstrainedStatus::Solved { .. }),
+        "{:?}",
+        c.status()
+    );
+    // |y| ≥ 0 > −0.1: the slack is at least 0.1.
+    assert!(
+        c.output_slack()[0] >= 0.1 - 1e-6,
+        "slack {:?}",
+        c.output_slack()
+    );
+}
+
+/// Bounds the unconstrained law already meets: no solver call, and the same move as the
+/// unconstrained controller, step by step.
+#[test]
+fn inactive_output_bounds_return_the_unconstrained_move() {
+    let mut c = output_bounded(100.0);
+    let mut free = GpcController::new(oracle_gains());
+    let mut y = 0.3;
+    for k in 0..30 {
+        let u = c.step(&[y], &[], &[], &[]).unwrap()[0];
+        let v = free.step(&[y], &[], &[]).unwrap()[0];
+        assert_eq!(c.status(), ConstrainedStatus::Unconstrained, "step {k}");
+        assert!(
+            (u - v).abs() <= 1e-12 * (1.0 + v.abs()),
+            "step {k}: {u} vs {v}"
+        );
+        assert_eq!(c.output_slack(), &[0.0]);
+        y = 0.8 * y + 0.1 * u + 0.05 * (k as f64).sin();
+    }
+}
+
+/// Move blocking: blocks of one sample are no blocking at all, and longer blocks give the
+/// gain of the normal equations built from the summed columns of the full `T`, each move
+/// charged `R₁` per sample it lasts.
+#[test]
+fn move_blocking_matches_its_normal_equations() {
+    let base = GpcSettings::default()
+        .variant(Variant::Implicit)
+        .q1(Weight::Scalar(1.0))
+        .r1_scalar(0.1);
+    let plain = GpcGains::new(&oracle_model(), &base.clone().horizons(3, 3, 0)).unwrap();
+    let ones = GpcGains::new(
+        &oracle_model(),
+        &base.clone().horizons(3, 3, 0).move_blocks(vec![1, 1, 1]),
+    )
+    .unwrap();
+    assert!((&plain.k - &ones.k).norm_max() < 1e-12);
+    let blocked = GpcGains::new(
+        &oracle_model(),
+        &base.clone().horizons(3, 2, 0).move_blocks(vec![1, 2]),
+    )
+    .unwrap();
+    let tf = &plain.prediction.t;
+    let tb = Mat::from_fn(3, 2, |i, j| {
+        if j == 0 {
+            tf[(i, 0)]
+        } else {
+            tf[(i, 1)] + tf[(i, 2)]
+        }
+    });
+    let r = mat![[0.1, 0.0], [0.0, 0.2]];
+    let h = tb.transpose() * &tb + &r;
+    let k = -(h.partial_piv_lu().solve(tb.transpose()));
+    assert!(
+        (&blocked.k - &k).norm_max() < 1e-10,
+        "{:?} vs {k:?}",
+        blocked.k
+    );
+    // Blocks that outlast the horizon, or one per move missing, are refused.
+    for (hc, b) in [(2, vec![2, 2]), (2, vec![1]), (2, vec![0, 1])] {
+        assert!(
+            GpcGains::new(
+                &oracle_model(),
+                &base.clone().horizons(3, hc, 0).move_blocks(b)
+            )
+            .is_err()
+        );
+    }
+    // A bound on an output the model lacks is refused too.
+    assert!(
+        GpcGains::new(
+            &oracle_model(),
+            &base
+                .horizons(3, 3, 0)
+                .output_constraints(vec![OutputConstraint {
+                    output: 1,
+                    max_abs: 1.0
+                }])
+        )
+        .is_err()
+    );
 }

@@ -2,7 +2,8 @@
 
 use faer::{Mat, mat};
 use gpc_core::control::{
-    BeyondControlHorizon, GpcGains, GpcSettings, Horizons, PredictionMatrices, Variant, Weight,
+    BeyondControlHorizon, FutureDisturbance, GpcController, GpcGains, GpcSettings, Horizons,
+    PredictionMatrices, Variant, Weight,
 };
 use gpc_core::{ArxCoefficients, ArxModel};
 
@@ -159,10 +160,71 @@ fn disturbance_terms_of_gpc_md_4_6() {
     let u = (&preview.k
         * &preview.free_response(&up, &yp, &Mat::zeros(2, 1), &mat![[1.0], [0.0], [0.0]]))[(0, 0)];
     assert!((u + 2.536008).abs() < tol, "preview u(t) = {u}");
-    let explicit = GpcGains::new(&model, &settings(3, Variant::Explicit)).unwrap();
+    // Explicit with d_f = 0 (the `zero` option): the oracle of gpc.md §4.6.
+    let explicit = GpcGains::new(
+        &model,
+        &settings(3, Variant::Explicit).future_disturbance(FutureDisturbance::Zero),
+    )
+    .unwrap();
     assert_mat("K1G", &explicit.gamma_c, &[&[-0.052588, -0.126813]], tol);
     assert_eq!(explicit.delta_c.ncols(), 0);
     let u = (&explicit.k
         * &explicit.free_response(&up, &yp, &mat![[0.0], [1.0]], &Mat::zeros(0, 1)))[(0, 0)];
     assert!((u + 2.414214).abs() < tol, "explicit u(t) = {u}");
+
+    // Explicit with the last measured d held (the default): K1G plus K1Γ·1 on the newest
+    // d, i.e. the §4.6 numbers −0.126813 + (−0.248606 − 0.076511 + 0.020077).
+    let hold = GpcGains::new(&model, &settings(3, Variant::Explicit)).unwrap();
+    // Four 6-digit figures summed: up to 4 × 5e-7 of rounding.
+    assert_mat("K1G hold", &hold.gamma_c, &[&[-0.052588, -0.431853]], 2e-6);
+    assert_eq!(hold.delta_c.ncols(), 0);
+    // The same move as preview fed d_f = [1, 1, 1] with the same past, d(t−1) = 1.
+    let d_p = mat![[0.0], [1.0]];
+    let u_hold = (&hold.k * &hold.free_response(&up, &yp, &d_p, &Mat::zeros(0, 1)))[(0, 0)];
+    let u_prev =
+        (&preview.k * &preview.free_response(&up, &yp, &d_p, &mat![[1.0], [1.0], [1.0]]))[(0, 0)];
+    assert!(
+        (u_hold - u_prev).abs() < 1e-12,
+        "hold {u_hold} vs preview {u_prev}"
+    );
+}
+
+/// With a constant disturbance, the running explicit-hold controller gives the preview
+/// controller's move when preview is fed that constant, step after step (to rounding).
+#[test]
+fn explicit_hold_equals_preview_of_a_constant_disturbance() {
+    let model = oracle_model();
+    let base = settings(3, Variant::Explicit).warm_up(gpc_core::control::WarmUp::ZeroHistory);
+    let mut hold = GpcController::new(GpcGains::new(&model, &base).unwrap());
+    let mut zero = GpcController::new(
+        GpcGains::new(
+            &model,
+            &base.clone().future_disturbance(FutureDisturbance::Zero),
+        )
+        .unwrap(),
+    );
+    let mut prev =
+        GpcController::new(GpcGains::new(&model, &base.variant(Variant::Preview)).unwrap());
+    let d = 0.7;
+    let mut y = 0.1;
+    let mut differs = 0.0f64;
+    for k in 0..40 {
+        let uh = hold.step(&[y], &[d], &[]).unwrap()[0];
+        let up = prev.step(&[y], &[d], &[d, d, d]).unwrap()[0];
+        let uz = zero.step(&[y], &[d], &[]).unwrap()[0];
+        assert!(
+            (uh - up).abs() <= 1e-12 * (1.0 + up.abs()),
+            "step {k}: hold {uh} vs preview {up}"
+        );
+        differs = differs.max((uz - up).abs());
+        // Feed every law the same applied command so their histories stay equal.
+        for c in [&mut hold, &mut prev, &mut zero] {
+            c.set_applied(&[up]).unwrap();
+        }
+        y = 0.9 * y + 0.05 * up + 0.2 * d;
+    }
+    assert!(
+        differs > 1e-3,
+        "zero should differ from preview, by {differs}"
+    );
 }

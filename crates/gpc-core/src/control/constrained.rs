@@ -105,6 +105,32 @@ impl Default for QpSettings {
     }
 }
 
+/// How the output bounds of [`crate::control::GpcSettings::output_constraints`] are
+/// softened. Each constrained output `o` gets one slack `ε_o ≥ 0` (in the output's unit)
+/// shared by all its rows, `|y_o(t+j)| ≤ max_abs_o + ε_o`, charged
+/// `ρ (ε_o/σ_o)² + ρ (ε_o/σ_o)` with `σ_o = |max_abs_o|` (1 if it is 0) and
+/// `ρ = penalty · max_i P_ii` of the scaled QP. A linear term as large as that makes the
+/// relaxation exact (no slack is used while the bounds can be met, MATLAB MPC's
+/// equal-concern relaxation with a large ECR weight does the same); the quadratic term keeps the QP
+/// strictly convex. So the QP is always feasible.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SoftConstraints {
+    /// Penalty relative to the largest diagonal entry of the scaled Hessian. Default 1e4.
+    pub penalty: f64,
+    /// Impose the bounds at every `stride`-th sample of the horizon (1: every sample, the
+    /// default), starting at the first: fewer rows for long horizons.
+    pub stride: usize,
+}
+
+impl Default for SoftConstraints {
+    fn default() -> Self {
+        Self {
+            penalty: 1e4,
+            stride: 1,
+        }
+    }
+}
+
 /// Constraints of a constrained GPC controller.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ConstraintSettings {
@@ -120,6 +146,9 @@ pub struct ConstraintSettings {
     pub handling: ConstraintHandling,
     /// Solver settings.
     pub qp: QpSettings,
+    /// Softening of the output bounds (used only when the gains carry output constraints).
+    #[serde(default)]
+    pub soft: SoftConstraints,
 }
 
 impl ConstraintSettings {
@@ -140,6 +169,7 @@ impl ConstraintSettings {
             passivity: None,
             handling: ConstraintHandling::Qp,
             qp: QpSettings::default(),
+            soft: SoftConstraints::default(),
         }
     }
 }
@@ -174,12 +204,27 @@ enum Row {
     Lower(usize),
     RateUp(usize),
     RateDown(usize),
+    /// `y_o(t+j) ≤ max_abs + ε`: output-bound row `r` of `out`.
+    OutUpper(usize),
+    /// `−y_o(t+j) ≤ max_abs + ε`.
+    OutLower(usize),
+    /// `ε_k ≥ 0`.
+    Slack(usize),
+}
+
+/// One output-bound row: prediction row `row` of `y_f` bounded by constraint `k`.
+#[derive(Debug, Clone, Copy)]
+struct OutRow {
+    row: usize,
+    k: usize,
 }
 
 /// Constrained GPC: the unconstrained law when it is feasible, otherwise the QP
 /// `min ½xᵀPx + qᵀx, Ax + s = b, s ≥ 0` with `P = 2(TᵀQT + R)`, `q = 2TᵀQf`
-/// (commands scaled internally to order one). The problem is set up once; each step
-/// updates only `q` and `b`.
+/// (commands scaled internally to order one), extended by one slack per output bound of
+/// the gains' [`crate::control::GpcSettings::output_constraints`] ([`SoftConstraints`]).
+/// The problem is set up once; each step updates only `q` and `b`. The free response and
+/// the unconstrained move are dense products with the history, precomputed at set-up.
 pub struct ConstrainedGpc {
     gains: GpcGains,
     settings: ConstraintSettings,
@@ -190,9 +235,25 @@ pub struct ConstrainedGpc {
     solver: Option<DefaultSolver<f64>>,
     /// Internal command scale (the largest finite limit).
     scale: f64,
-    /// `2TᵀQ`, `n × h_p·m`.
-    tq2: Mat<f64>,
+    /// `K F`, row-major `n × nz`: the unconstrained sequence is `x = K F z`.
+    wx: Vec<f64>,
+    /// `2TᵀQ F`, row-major `n × nz`: the QP's linear term before scaling.
+    wq: Vec<f64>,
+    /// `F`, row-major `h_p·m × nz`, kept only when sequential passivity needs the whole
+    /// free response `f = F z`.
+    fz: Vec<f64>,
+    /// Output-bound rows.
+    out: Vec<OutRow>,
+    /// Rows of `F` of the output-bound rows, row-major `out × nz`.
+    wout: Vec<f64>,
+    /// Rows of `T` of the output-bound rows, row-major `out × n`.
+    tout: Vec<f64>,
+    /// Row scale `σ_k` per output constraint.
+    sigma: Vec<f64>,
+    /// Slack of each output constraint in the last step, in the output's unit.
+    slack: Vec<f64>,
     f: Vec<f64>,
+    f_out: Vec<f64>,
     x_unc: Vec<f64>,
     x: Vec<f64>,
     lb: Vec<f64>,
@@ -212,12 +273,65 @@ impl std::fmt::Debug for ConstrainedGpc {
     }
 }
 
+/// Row-major copy of a matrix.
+fn row_major(m: &Mat<f64>) -> Vec<f64> {
+    let mut v = Vec::with_capacity(m.nrows() * m.ncols());
+    for i in 0..m.nrows() {
+        for j in 0..m.ncols() {
+            v.push(m[(i, j)]);
+        }
+    }
+    v
+}
+
+/// `out = W z` for a row-major `W` with `z.len()` columns.
+#[inline]
+fn mat_vec(w: &[f64], z: &[f64], out: &mut [f64]) {
+    let n = z.len();
+    for (o, row) in out.iter_mut().zip(w.chunks_exact(n.max(1))) {
+        *o = row.iter().zip(z).map(|(a, b)| a * b).sum();
+    }
+}
+
+/// The free-response map `F` with `f = F z` for the history regressor
+/// `z = [y_p; u_p; d_p; d_f]`: `[A | B | G | Γ]`, with a held last disturbance folded into
+/// `G`'s newest block.
+fn free_response_map(g: &GpcGains, nz: usize) -> Mat<f64> {
+    let pm = &g.prediction;
+    let (p, rd) = (g.order, g.n_disturbances);
+    let rows = pm.t.nrows();
+    let mut f = Mat::<f64>::zeros(rows, nz);
+    let mut at = 0;
+    let mut put = |m: faer::MatRef<'_, f64>, at: &mut usize| {
+        f.as_mut()
+            .submatrix_mut(0, *at, rows, m.ncols())
+            .copy_from(m);
+        *at += m.ncols();
+    };
+    put(pm.a.as_ref(), &mut at);
+    put(pm.b.as_ref(), &mut at);
+    if rd > 0 {
+        put(pm.g.as_ref(), &mut at);
+        let hd = g.preview();
+        if hd > 0 {
+            put(pm.gamma.as_ref().subcols(0, hd * rd), &mut at);
+        }
+        if g.gamma_hold.ncols() == rd {
+            let off = pm.a.ncols() + pm.b.ncols() + (p - 1) * rd;
+            let mut newest = f.as_mut().submatrix_mut(0, off, rows, rd);
+            newest += &g.gamma_hold;
+        }
+    }
+    f
+}
+
 impl ConstrainedGpc {
     /// Sets up the controller and its QP.
     ///
     /// # Errors
     /// Limits of the wrong length, `u_min > u_max`, non-positive rate limits or passivity
-    /// parameters, velocity outputs out of range, or a QP Clarabel refuses.
+    /// parameters, velocity outputs out of range, bad softening settings, or a QP Clarabel
+    /// refuses.
     pub fn new(gains: GpcGains, settings: ConstraintSettings) -> Result<Self, ControlError> {
         let rc = gains.n_controls;
         let hc = gains.settings.horizons.control;
@@ -276,6 +390,17 @@ impl ConstrainedGpc {
         {
             return bad("qp", "tolerances and max_iter must be positive".into());
         }
+        if !(settings.soft.penalty.is_finite() && settings.soft.penalty > 0.0)
+            || settings.soft.stride == 0
+        {
+            return bad(
+                "soft",
+                format!(
+                    "penalty must be finite and > 0 and stride ≥ 1, got {} and {}",
+                    settings.soft.penalty, settings.soft.stride
+                ),
+            );
+        }
         let passive_vars = |var: usize| match settings.passivity.as_ref().map(|p| &p.mode) {
             None => false,
             Some(PassivityMode::FirstMove) => var < rc,
@@ -301,6 +426,34 @@ impl ConstrainedGpc {
                 }
             }
         }
+        let (m, hp) = (gains.n_outputs, gains.settings.horizons.prediction);
+        let cons = gains.settings.output_constraints.clone();
+        let mut out = Vec::new();
+        for j in (0..hp).step_by(settings.soft.stride) {
+            for (k, c) in cons.iter().enumerate() {
+                out.push(OutRow {
+                    row: j * m + c.output,
+                    k,
+                });
+            }
+        }
+        for r in 0..out.len() {
+            rows.push(Row::OutUpper(r));
+            rows.push(Row::OutLower(r));
+        }
+        for k in 0..cons.len() {
+            rows.push(Row::Slack(k));
+        }
+        let sigma: Vec<f64> = cons
+            .iter()
+            .map(|c| {
+                if c.max_abs == 0.0 {
+                    1.0
+                } else {
+                    c.max_abs.abs()
+                }
+            })
+            .collect();
         let scale = settings
             .u_min
             .iter()
@@ -308,34 +461,61 @@ impl ConstrainedGpc {
             .filter(|v| v.is_finite())
             .fold(0.0f64, |a, v| a.max(v.abs()));
         let scale = if scale > 0.0 { scale } else { 1.0 };
+        let (p, rd, hd) = (gains.order, gains.n_disturbances, gains.preview());
+        let hist = History::new(p, m, rc, rd, hd);
+        let nz = hist.z.len();
+        let fmap = free_response_map(&gains, nz);
         let tq2 = gains.prediction.t.transpose() * &gains.q * faer::Scale(2.0);
+        let wx = row_major(&(&gains.k * &fmap));
+        let wq = row_major(&(&tq2 * &fmap));
+        let sequential = matches!(
+            settings.passivity.as_ref().map(|p| &p.mode),
+            Some(PassivityMode::Sequential { .. })
+        );
+        let fz = if sequential {
+            row_major(&fmap)
+        } else {
+            Vec::new()
+        };
+        let t = &gains.prediction.t;
+        let mut wout = Vec::with_capacity(out.len() * nz);
+        let mut tout = Vec::with_capacity(out.len() * n);
+        for o in &out {
+            wout.extend((0..nz).map(|j| fmap[(o.row, j)]));
+            tout.extend((0..n).map(|j| t[(o.row, j)]));
+        }
         let solver = if rows.is_empty() || settings.handling == ConstraintHandling::Clip {
             None
         } else {
-            Some(Self::setup(&gains, &rows, n, rc, scale, &settings.qp)?)
+            Some(Self::setup(
+                &gains, &rows, &out, &tout, &sigma, n, scale, &settings,
+            )?)
         };
-        let (p, m, rd, hd) = (
-            gains.order,
-            gains.n_outputs,
-            gains.n_disturbances,
-            gains.preview(),
-        );
-        let hp_m = gains.prediction.t.nrows();
+        let hp_m = t.nrows();
         let nrows = rows.len();
+        let nk = cons.len();
         Ok(Self {
-            hist: History::new(p, m, rc, rd, hd),
+            hist,
             u_last: vec![0.0; rc],
             u: vec![0.0; rc],
             rows,
             solver,
             scale,
-            tq2,
+            wx,
+            wq,
+            fz,
+            f_out: vec![0.0; out.len()],
+            out,
+            wout,
+            tout,
+            sigma,
+            slack: vec![0.0; nk],
             f: vec![0.0; hp_m],
             x_unc: vec![0.0; n],
             x: vec![0.0; n],
             lb: vec![0.0; n],
             ub: vec![0.0; n],
-            q: vec![0.0; n],
+            q: vec![0.0; n + nk],
             b: vec![0.0; nrows],
             status: ConstrainedStatus::WarmUp,
             gains,
@@ -343,27 +523,48 @@ impl ConstrainedGpc {
         })
     }
 
+    /// Slack penalty `ρ` for the scaled problem (see [`SoftConstraints`]).
+    fn slack_penalty(h: &Mat<f64>, scale: f64, soft: &SoftConstraints) -> f64 {
+        let mut d = 0.0f64;
+        for i in 0..h.nrows() {
+            d = d.max(2.0 * scale * scale * h[(i, i)]);
+        }
+        soft.penalty * d.max(1.0)
+    }
+
+    #[allow(clippy::too_many_arguments)]
     fn setup(
         gains: &GpcGains,
         rows: &[Row],
+        out: &[OutRow],
+        tout: &[f64],
+        sigma: &[f64],
         n: usize,
-        rc: usize,
         scale: f64,
-        qp: &QpSettings,
+        settings: &ConstraintSettings,
     ) -> Result<DefaultSolver<f64>, ControlError> {
-        // P = 2 s² H, upper triangle, CSC.
+        let rc = gains.n_controls;
+        let nk = sigma.len();
+        let nv = n + nk;
+        let rho = Self::slack_penalty(&gains.h, scale, &settings.soft);
+        // P = 2 s² H on the commands and 2ρ on the slacks, upper triangle, CSC.
         let h = &gains.h;
         let (mut colptr, mut rowval, mut nzval) = (vec![0usize], Vec::new(), Vec::new());
-        for j in 0..n {
-            for i in 0..=j {
-                rowval.push(i);
-                nzval.push(2.0 * scale * scale * h[(i, j)]);
+        for j in 0..nv {
+            if j < n {
+                for i in 0..=j {
+                    rowval.push(i);
+                    nzval.push(2.0 * scale * scale * h[(i, j)]);
+                }
+            } else {
+                rowval.push(j);
+                nzval.push(2.0 * rho);
             }
             colptr.push(rowval.len());
         }
-        let p = CscMatrix::new(n, n, colptr, rowval, nzval);
+        let p = CscMatrix::new(nv, nv, colptr, rowval, nzval);
         // A: one column at a time from the row list.
-        let mut cols: Vec<Vec<(usize, f64)>> = vec![Vec::new(); n];
+        let mut cols: Vec<Vec<(usize, f64)>> = vec![Vec::new(); nv];
         for (r, row) in rows.iter().enumerate() {
             match *row {
                 Row::Upper(v) => cols[v].push((r, 1.0)),
@@ -380,6 +581,23 @@ impl ConstrainedGpc {
                         cols[v - rc].push((r, 1.0));
                     }
                 }
+                Row::OutUpper(o) | Row::OutLower(o) => {
+                    let sign = if matches!(row, Row::OutUpper(_)) {
+                        1.0
+                    } else {
+                        -1.0
+                    };
+                    let k = out[o].k;
+                    let c = sign * scale / sigma[k];
+                    for (j, col) in cols.iter_mut().enumerate().take(n) {
+                        let v = tout[o * n + j];
+                        if v != 0.0 {
+                            col.push((r, c * v));
+                        }
+                    }
+                    cols[n + k].push((r, -1.0));
+                }
+                Row::Slack(k) => cols[n + k].push((r, -1.0)),
             }
         }
         let (mut colptr, mut rowval, mut nzval) = (vec![0usize], Vec::new(), Vec::new());
@@ -391,8 +609,9 @@ impl ConstrainedGpc {
             }
             colptr.push(rowval.len());
         }
-        let a = CscMatrix::new(rows.len(), n, colptr, rowval, nzval);
-        let settings = DefaultSettingsBuilder::default()
+        let a = CscMatrix::new(rows.len(), nv, colptr, rowval, nzval);
+        let qp = &settings.qp;
+        let solver_settings = DefaultSettingsBuilder::default()
             .verbose(false)
             .presolve_enable(false)
             .max_iter(qp.max_iter)
@@ -404,13 +623,19 @@ impl ConstrainedGpc {
                 field: "qp",
                 reason: e.to_string(),
             })?;
-        let q = vec![0.0; n];
+        let q = vec![0.0; nv];
         let b = vec![1.0; rows.len()];
-        DefaultSolver::new(&p, &q, &a, &b, &[NonnegativeConeT(rows.len())], settings).map_err(|e| {
-            ControlError::InvalidSettings {
-                field: "qp",
-                reason: e.to_string(),
-            }
+        DefaultSolver::new(
+            &p,
+            &q,
+            &a,
+            &b,
+            &[NonnegativeConeT(rows.len())],
+            solver_settings,
+        )
+        .map_err(|e| ControlError::InvalidSettings {
+            field: "qp",
+            reason: e.to_string(),
         })
     }
 
@@ -535,17 +760,14 @@ impl ConstrainedGpc {
             self.status = ConstrainedStatus::WarmUp;
             return Ok(&self.u);
         }
-        self.free_response();
-        // Unconstrained optimum x = K f.
-        let k = &self.gains.k;
-        for (i, xv) in self.x_unc.iter_mut().enumerate() {
-            *xv = self
-                .f
-                .iter()
-                .enumerate()
-                .map(|(j, fv)| k[(i, j)] * fv)
-                .sum();
+        mat_vec(&self.wx, &self.hist.z, &mut self.x_unc);
+        if !self.fz.is_empty() {
+            mat_vec(&self.fz, &self.hist.z, &mut self.f);
         }
+        if !self.out.is_empty() {
+            mat_vec(&self.wout, &self.hist.z, &mut self.f_out);
+        }
+        self.slack.iter_mut().for_each(|v| *v = 0.0);
         let v0: &[f64] = if self.settings.passivity.is_some() {
             stroke_velocity
         } else {
@@ -555,7 +777,7 @@ impl ConstrainedGpc {
         self.status = if self.settings.handling == ConstraintHandling::Clip {
             self.clip_first_move();
             ConstrainedStatus::Clipped
-        } else if self.feasible(&self.x_unc, 0.0) {
+        } else if self.feasible(&self.x_unc, 0.0) && self.outputs_within(&self.x_unc) {
             self.x.copy_from_slice(&self.x_unc);
             ConstrainedStatus::Unconstrained
         } else {
@@ -566,32 +788,26 @@ impl ConstrainedGpc {
         Ok(&self.u)
     }
 
-    fn free_response(&mut self) {
-        let pm = &self.gains.prediction;
-        let z = &self.hist;
-        let (p, m, rc, rd) = (z.p, z.m, z.rc, z.rd);
-        let y_p = &z.z[..p * m];
-        let u_p = &z.z[p * m..p * (m + rc)];
-        let d_p = &z.z[p * (m + rc)..p * (m + rc + rd)];
-        let d_f = &z.z[p * (m + rc + rd)..];
-        for (row, fv) in self.f.iter_mut().enumerate() {
-            let mut acc = 0.0;
-            for (j, v) in y_p.iter().enumerate() {
-                acc += pm.a[(row, j)] * v;
-            }
-            for (j, v) in u_p.iter().enumerate() {
-                acc += pm.b[(row, j)] * v;
-            }
-            if rd > 0 {
-                for (j, v) in d_p.iter().enumerate() {
-                    acc += pm.g[(row, j)] * v;
-                }
-                for (j, v) in d_f.iter().enumerate() {
-                    acc += pm.gamma[(row, j)] * v;
-                }
-            }
-            *fv = acc;
-        }
+    /// Whether the predicted constrained outputs of `x` are within their bounds.
+    fn outputs_within(&self, x: &[f64]) -> bool {
+        let n = x.len();
+        let cons = &self.gains.settings.output_constraints;
+        self.out.iter().enumerate().all(|(r, o)| {
+            let y = self.f_out[r]
+                + self.tout[r * n..(r + 1) * n]
+                    .iter()
+                    .zip(x)
+                    .map(|(a, b)| a * b)
+                    .sum::<f64>();
+            y.abs() <= cons[o.k].max_abs
+        })
+    }
+
+    /// Slack used by each output constraint in the last step, in the output's unit (zeros
+    /// when the bounds were met or no QP was solved).
+    #[must_use]
+    pub fn output_slack(&self) -> &[f64] {
+        &self.slack
     }
 
     /// The fallback and clipping law: the unconstrained first move, clipped into its
@@ -640,15 +856,15 @@ impl ConstrainedGpc {
                 return self.fallback(SolverStatus::Unsolved);
             }
             let s = self.scale;
-            for (qv, tq) in self.q.iter_mut().zip(0..) {
-                *qv = s * self
-                    .f
-                    .iter()
-                    .enumerate()
-                    .map(|(j, fv)| self.tq2[(tq, j)] * fv)
-                    .sum::<f64>();
+            let n = self.x.len();
+            mat_vec(&self.wq, &self.hist.z, &mut self.q[..n]);
+            self.q[..n].iter_mut().for_each(|v| *v *= s);
+            if !self.sigma.is_empty() {
+                let rho = Self::slack_penalty(&self.gains.h, s, &self.settings.soft);
+                self.q[n..].iter_mut().for_each(|v| *v = rho);
             }
             let rc = self.gains.n_controls;
+            let cons = &self.gains.settings.output_constraints;
             for (r, row) in self.rows.iter().enumerate() {
                 self.b[r] = match *row {
                     Row::Upper(v) => self.ub[v] / s,
@@ -669,6 +885,15 @@ impl ConstrainedGpc {
                             .map_or(f64::INFINITY, |r| r[v % rc]);
                         (d - if v < rc { self.u_last[v] } else { 0.0 }) / s
                     }
+                    Row::OutUpper(o) => {
+                        let k = self.out[o].k;
+                        (cons[k].max_abs - self.f_out[o]) / self.sigma[k]
+                    }
+                    Row::OutLower(o) => {
+                        let k = self.out[o].k;
+                        (cons[k].max_abs + self.f_out[o]) / self.sigma[k]
+                    }
+                    Row::Slack(_) => 0.0,
                 };
             }
             let Some(solver) = self.solver.as_mut() else {
@@ -693,6 +918,9 @@ impl ConstrainedGpc {
             }
             for (xv, v) in self.x.iter_mut().zip(sx) {
                 *xv = v * s;
+            }
+            for (k, e) in self.slack.iter_mut().enumerate() {
+                *e = (sx[n + k] * self.sigma[k]).max(0.0);
             }
             if !self.feasible(&self.x, tol) {
                 return self.fallback(SolverStatus::NumericalError);

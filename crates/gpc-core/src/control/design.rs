@@ -1,8 +1,9 @@
 //! The unconstrained GPC law: `u_f = K (B u_p + A y_p + G d_p + Γ d_f)` with
 //! `K = −(TᵀQT + R)⁻¹ TᵀQ` (`gpc.md` §4).
 
+use super::prediction::BeyondControlHorizon;
 use super::prediction::PredictionMatrices;
-use super::settings::{GpcSettings, Variant, weight_factor};
+use super::settings::{FutureDisturbance, GpcSettings, Variant, weight_factor};
 use crate::error::ControlError;
 use crate::model::ArxModel;
 use faer::Mat;
@@ -45,6 +46,10 @@ pub struct GpcGains {
     pub gamma_c: Mat<f64>,
     /// `δ_c = K₁Γ`, `r_c × h_d·r_d` (preview only).
     pub delta_c: Mat<f64>,
+    /// `Γ (1_{h_p} ⊗ I)`, `h_p·m × r_d`: the response to the last measured disturbance held
+    /// over the horizon (explicit variant with [`FutureDisturbance::Hold`]; otherwise
+    /// `h_p·m × 0`). Its gain `K₁ Γ (1 ⊗ I)` is folded into the newest block of `γ_c`.
+    pub gamma_hold: Mat<f64>,
 }
 
 /// Block-diagonal `I_k ⊗ w`.
@@ -57,6 +62,100 @@ pub(crate) fn kron_eye(k: usize, w: &Mat<f64>) -> Mat<f64> {
     out
 }
 
+/// Block-diagonal `diag(w) ⊗ x` (or `diag(√w) ⊗ x` with `sqrt`).
+fn scaled_kron(w: &[f64], x: &Mat<f64>, sqrt: bool) -> Mat<f64> {
+    let n = x.nrows();
+    let mut out = Mat::<f64>::zeros(w.len() * n, w.len() * n);
+    for (b, &wb) in w.iter().enumerate() {
+        let s = if sqrt { wb.sqrt() } else { wb };
+        out.as_mut()
+            .submatrix_mut(b * n, b * n, n, n)
+            .copy_from(x * faer::Scale(s));
+    }
+    out
+}
+
+/// `T_full·S` for move blocking: move `c` is applied over `blocks[c]` samples, one after
+/// the other; beyond their sum the commands are zero or hold the last move.
+fn blocked_t(
+    t_full: &Mat<f64>,
+    rc: usize,
+    blocks: &[usize],
+    beyond: BeyondControlHorizon,
+) -> Mat<f64> {
+    let hp = t_full.ncols() / rc;
+    let nb = blocks.len();
+    let mut t = Mat::<f64>::zeros(t_full.nrows(), nb * rc);
+    let mut step = 0;
+    for (c, &len) in blocks.iter().enumerate() {
+        let end = if c + 1 == nb && beyond == BeyondControlHorizon::Hold {
+            hp
+        } else {
+            step + len
+        };
+        for s in step..end {
+            let src = t_full.as_ref().subcols(s * rc, rc).to_owned();
+            let mut dst = t.as_mut().subcols_mut(c * rc, rc);
+            dst += &src;
+        }
+        step += len;
+    }
+    t
+}
+
+/// Checks the move blocks and the output constraints against the horizons and the model.
+fn check_structure(settings: &GpcSettings, m: usize) -> Result<(), ControlError> {
+    let bad = |field, reason: String| Err(ControlError::InvalidSettings { field, reason });
+    let h = &settings.horizons;
+    let b = &settings.move_blocks;
+    if !b.is_empty() {
+        if b.len() != h.control {
+            return bad(
+                "move_blocks",
+                format!(
+                    "give one length per move of h_c = {}, got {}",
+                    h.control,
+                    b.len()
+                ),
+            );
+        }
+        if b.contains(&0) {
+            return bad(
+                "move_blocks",
+                "every block lasts at least one sample".into(),
+            );
+        }
+        let sum: usize = b.iter().fold(0usize, |a, &v| a.saturating_add(v));
+        if sum > h.prediction {
+            return bad(
+                "move_blocks",
+                format!(
+                    "the blocks last {sum} samples, more than h_p = {}",
+                    h.prediction
+                ),
+            );
+        }
+    }
+    for (i, c) in settings.output_constraints.iter().enumerate() {
+        if c.output >= m {
+            return bad(
+                "output_constraints",
+                format!(
+                    "constraint {i} is on output {} but the model has {m}",
+                    c.output
+                ),
+            );
+        }
+        if !c.max_abs.is_finite() {
+            return bad(
+                "output_constraints",
+                format!("constraint {i}: max_abs must be finite, got {}", c.max_abs),
+            );
+        }
+    }
+    Ok(())
+}
+
 /// `K = −(TᵀQT + R)⁻¹TᵀQ` with `Q = I_{h_p} ⊗ Q₁`, `R = I_{h_c} ⊗ R₁`, from the QR
 /// factorisation of the stacked least-squares matrix `[Q^½T; R^½]`.
 pub(crate) fn gain_matrix(
@@ -66,8 +165,19 @@ pub(crate) fn gain_matrix(
     hp: usize,
     hc: usize,
 ) -> Result<Mat<f64>, ControlError> {
+    gain_matrix_weighted(t, q1, r1, hp, &vec![1.0; hc])
+}
+
+/// [`gain_matrix`] with move `c` weighted `w_c·R₁` (`R = diag(w) ⊗ R₁`).
+pub(crate) fn gain_matrix_weighted(
+    t: &Mat<f64>,
+    q1: &Mat<f64>,
+    r1: &Mat<f64>,
+    hp: usize,
+    move_weights: &[f64],
+) -> Result<Mat<f64>, ControlError> {
     let fq = kron_eye(hp, &weight_factor(q1, "q1", false)?);
-    let fr = kron_eye(hc, &weight_factor(r1, "r1", true)?);
+    let fr = scaled_kron(move_weights, &weight_factor(r1, "r1", true)?, true);
     let (rows, n) = (t.nrows(), t.ncols());
     let mut stacked = Mat::<f64>::zeros(rows + n, n);
     stacked.as_mut().subrows_mut(0, rows).copy_from(&fq * t);
@@ -115,23 +225,64 @@ impl GpcGains {
                 ),
             });
         }
-        if settings.variant != Variant::Preview {
-            horizons.preview = 0;
+        horizons.validate()?;
+        check_structure(settings, m)?;
+        let hold = settings.variant == Variant::Explicit
+            && settings.future_disturbance == FutureDisturbance::Hold;
+        horizons.preview = match settings.variant {
+            Variant::Preview => horizons.preview,
+            // Γ over the whole horizon, to be summed into Γ (1 ⊗ I) below.
+            Variant::Explicit if hold => horizons.prediction,
+            _ => 0,
+        };
+        let blocked = !settings.move_blocks.is_empty();
+        let mut build = horizons;
+        if blocked {
+            build.control = horizons.prediction;
         }
-        let pm = PredictionMatrices::new(model, horizons)?;
+        let mut pm = PredictionMatrices::new(model, build)?;
         let (hp, hc) = (horizons.prediction, horizons.control);
+        let move_weights: Vec<f64> = if blocked {
+            pm.t = blocked_t(&pm.t, rc, &settings.move_blocks, horizons.beyond_control);
+            pm.horizons.control = hc;
+            // R weights each move by the samples it lasts, so Σ u(t)ᵀR₁u(t) over the
+            // horizon is charged whatever the blocking.
+            settings.move_blocks.iter().map(|&l| l as f64).collect()
+        } else {
+            vec![1.0; hc]
+        };
+        let gamma_hold = if hold {
+            let mut gh = Mat::<f64>::zeros(hp * m, rd_model);
+            for c in 0..hp {
+                gh += pm.gamma.as_ref().subcols(c * rd_model, rd_model);
+            }
+            pm.gamma = Mat::zeros(hp * m, 0);
+            pm.horizons.preview = 0;
+            horizons.preview = 0;
+            gh
+        } else {
+            Mat::zeros(hp * m, 0)
+        };
         let q1 = settings.q1.to_matrix("q1", m)?;
         let r1 = settings.r1.to_matrix("r1", rc)?;
-        let k = gain_matrix(&pm.t, &q1, &r1, hp, hc)?;
+        let k = gain_matrix_weighted(&pm.t, &q1, &r1, hp, &move_weights)?;
         let q = kron_eye(hp, &q1);
-        let r = kron_eye(hc, &r1);
+        let r = scaled_kron(&move_weights, &r1, false);
         let h = pm.t.transpose() * &q * &pm.t + &r;
         let k1 = k.as_ref().subrows(0, rc);
         let alpha_c = k1 * &pm.a;
         let beta_c = k1 * &pm.b;
         let (rd, gamma_c, delta_c) = match settings.variant {
             Variant::Implicit => (0, Mat::zeros(rc, 0), Mat::zeros(rc, 0)),
-            Variant::Explicit => (rd_model, k1 * &pm.g, Mat::zeros(rc, 0)),
+            Variant::Explicit => {
+                let mut g = k1 * &pm.g;
+                if hold {
+                    let p = model.order();
+                    let mut newest = g.as_mut().subcols_mut((p - 1) * rd_model, rd_model);
+                    newest += k1 * &gamma_hold;
+                }
+                (rd_model, g, Mat::zeros(rc, 0))
+            }
             Variant::Preview => (rd_model, k1 * &pm.g, k1 * &pm.gamma),
         };
         let mut settings = settings.clone();
@@ -151,6 +302,7 @@ impl GpcGains {
             beta_c,
             gamma_c,
             delta_c,
+            gamma_hold,
         })
     }
 
@@ -179,6 +331,10 @@ impl GpcGains {
             f += &pm.g * d_p;
             if self.preview() > 0 {
                 f += &pm.gamma * d_f;
+            }
+            let rd = self.n_disturbances;
+            if self.gamma_hold.ncols() == rd && d_p.nrows() >= rd {
+                f += &self.gamma_hold * d_p.as_ref().subrows(d_p.nrows() - rd, rd);
             }
         }
         f

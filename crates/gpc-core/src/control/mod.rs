@@ -6,7 +6,7 @@ mod settings;
 
 pub use design::GpcGains;
 pub use prediction::{BeyondControlHorizon, Horizons, PredictionMatrices};
-pub use settings::{GpcSettings, Variant, WarmUp, Weight};
+pub use settings::{FutureDisturbance, GpcSettings, OutputConstraint, Variant, WarmUp, Weight};
 mod controller;
 pub use controller::{GpcController, StepStatus};
 mod bilinear;

@@ -11,8 +11,9 @@ use serde::{Deserialize, Serialize};
 pub enum Variant {
     /// GPC with implicit disturbance: the road is not measured (`y_f = T u_f + B u_p + A y_p`).
     Implicit,
-    /// GPC with explicit disturbance: past measured `d` only; current and future `d` are
-    /// taken as zero (README decision 1).
+    /// GPC with explicit disturbance: past measured `d` only; the current and future `d`
+    /// are taken as the last measured value held over the prediction horizon
+    /// ([`FutureDisturbance::Hold`], the default) or as zero ([`FutureDisturbance::Zero`]).
     Explicit,
     /// GPC with preview: past and current-to-future `d(t … t+h_d−1)` measured ahead.
     #[default]
@@ -112,6 +113,35 @@ pub(crate) fn weight_factor(
     }))
 }
 
+/// What the explicit variant assumes for the current and future disturbances
+/// `d(t … t+h_p−1)`, which it does not measure.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FutureDisturbance {
+    /// The last measured disturbance `d(t−1)` held over the whole prediction horizon: what
+    /// MATLAB's MPC Toolbox assumes for a measured disturbance without preview. The default:
+    /// with `Zero` the law predicts a spurious step whenever the road does not return to
+    /// zero within the horizon.
+    #[default]
+    Hold,
+    /// Zero (the `Γ d_f` term dropped), the convention of earlier ridectl versions.
+    Zero,
+}
+
+/// A bound on one model output over the prediction horizon, `|y_o(t+j)| ≤ max_abs` for
+/// `j = 0 … h_p−1` (in the output's unit, e.g. m for a suspension travel). The constrained
+/// law imposes it softly (with a slack variable per constrained output); the unconstrained
+/// laws ignore it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputConstraint {
+    /// Index of the model output.
+    pub output: usize,
+    /// Largest allowed magnitude, in the output's unit. A value ≤ 0 cannot be met; the
+    /// slack then absorbs it (the law still returns a move).
+    pub max_abs: f64,
+}
+
 /// What the runtime controller commands before it has `p` samples of history.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -146,6 +176,18 @@ pub struct GpcSettings {
     pub variant: Variant,
     /// Behaviour before `p` samples of history exist.
     pub warm_up: WarmUp,
+    /// Current and future disturbances assumed by the explicit variant (default hold).
+    #[serde(default)]
+    pub future_disturbance: FutureDisturbance,
+    /// Move blocking: the length in samples of each of the `h_c` future moves (empty: every
+    /// move lasts one sample, the report's convention). Their sum must not exceed `h_p`;
+    /// beyond it the commands follow `horizons.beyond_control`. With a long prediction
+    /// horizon this keeps the number of decision variables, and so the QP, small.
+    #[serde(default)]
+    pub move_blocks: Vec<usize>,
+    /// Output bounds over the prediction horizon (used by the constrained law only).
+    #[serde(default)]
+    pub output_constraints: Vec<OutputConstraint>,
 }
 
 impl Default for GpcSettings {
@@ -161,6 +203,9 @@ impl Default for GpcSettings {
             r1: Weight::Scalar(1e-7),
             variant: Variant::Preview,
             warm_up: WarmUp::ZeroCommand,
+            future_disturbance: FutureDisturbance::Hold,
+            move_blocks: Vec::new(),
+            output_constraints: Vec::new(),
         }
     }
 }
@@ -207,6 +252,28 @@ impl GpcSettings {
     #[must_use]
     pub fn r1(mut self, r1: Weight) -> Self {
         self.r1 = r1;
+        self
+    }
+
+    /// Sets what the explicit variant assumes for the unmeasured current and future
+    /// disturbances.
+    #[must_use]
+    pub fn future_disturbance(mut self, f: FutureDisturbance) -> Self {
+        self.future_disturbance = f;
+        self
+    }
+
+    /// Sets the move-blocking lengths (one per move of the control horizon).
+    #[must_use]
+    pub fn move_blocks(mut self, blocks: Vec<usize>) -> Self {
+        self.move_blocks = blocks;
+        self
+    }
+
+    /// Sets the output bounds.
+    #[must_use]
+    pub fn output_constraints(mut self, c: Vec<OutputConstraint>) -> Self {
+        self.output_constraints = c;
         self
     }
 
