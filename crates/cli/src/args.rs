@@ -112,6 +112,19 @@ pub struct SweepArgs {
     /// Make the GPC variants adaptive (online identification and redesign; `[adaptive]`).
     #[arg(long)]
     pub adaptive: bool,
+    /// What explicit GPC assumes for the road it does not measure ahead (overrides
+    /// `gpc.future_disturbance`): `hold` the last measured height, or `zero`.
+    #[arg(long, value_enum, value_name = "MODE")]
+    pub future_disturbance: Option<FutureDisturbanceArg>,
+}
+
+/// `--future-disturbance` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum FutureDisturbanceArg {
+    /// The last measured road height held over the horizon (the default).
+    Hold,
+    /// Zero road height ahead (the earlier convention).
+    Zero,
 }
 
 /// Options of `ridectl run`.
@@ -135,6 +148,10 @@ pub struct RunArgs {
     /// Make the GPC variants adaptive (online identification and redesign; `[adaptive]`).
     #[arg(long)]
     pub adaptive: bool,
+    /// What explicit GPC assumes for the road it does not measure ahead (overrides
+    /// `gpc.future_disturbance`): `hold` the last measured height, or `zero`.
+    #[arg(long, value_enum, value_name = "MODE")]
+    pub future_disturbance: Option<FutureDisturbanceArg>,
 }
 
 /// Options of `ridectl merge`.

@@ -2,7 +2,8 @@
 //! the sim crate (all logic lives there).
 
 use crate::args::{
-    DamperArgs, MergeArgs, ReproduceArgs, RoadsArgs, RoadsCommand, RunArgs, SweepArgs,
+    DamperArgs, FutureDisturbanceArg, MergeArgs, ReproduceArgs, RoadsArgs, RoadsCommand, RunArgs,
+    SweepArgs,
 };
 use crate::error::CliError;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -32,6 +33,20 @@ fn parse_controllers(names: &[String]) -> Result<Vec<ControllerKind>, CliError> 
             })
         })
         .collect()
+}
+
+fn set_future_disturbance(e: &mut Experiment, f: Option<FutureDisturbanceArg>) {
+    use sim::config::FutureDisturbance as F;
+    if let Some(f) = f {
+        let f = match f {
+            FutureDisturbanceArg::Hold => F::Hold,
+            FutureDisturbanceArg::Zero => F::Zero,
+        };
+        e.gpc.future_disturbance = f;
+        for o in e.controller.values_mut() {
+            o.future_disturbance = None;
+        }
+    }
 }
 
 /// Applies the command-line overrides and re-validates (so a bad override is reported
@@ -172,6 +187,7 @@ fn print_table(
 pub fn sweep(a: &SweepArgs, w: &mut dyn Write) -> Result<(), CliError> {
     let mut e = load(a.config.as_deref())?;
     e.adaptive.enabled |= a.adaptive;
+    set_future_disturbance(&mut e, a.future_disturbance);
     let e = apply_overrides(
         e,
         a.speeds.as_deref(),
@@ -197,6 +213,7 @@ pub fn run(a: &RunArgs, w: &mut dyn Write) -> Result<(), CliError> {
     let roads = a.road.clone().map(|r| vec![r]);
     let mut e = load(a.config.as_deref())?;
     e.adaptive.enabled |= a.adaptive;
+    set_future_disturbance(&mut e, a.future_disturbance);
     let e = apply_overrides(
         e,
         Some(&speeds),

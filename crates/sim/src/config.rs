@@ -8,6 +8,7 @@
 //! engineers quote it in).
 
 use crate::error::ConfigError;
+pub use gpc_core::control::FutureDisturbance;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -62,11 +63,17 @@ pub enum ControllerKind {
     GpcConstrained,
     /// Bilinear GPC commanding the MR damper's coil current directly.
     Bgpc,
+    /// The ride preset (`[ride]`): constrained preview GPC on a model that also predicts the
+    /// four suspension travels, with a long preview and prediction horizon, move blocking,
+    /// the travels softly bounded inside the bump stops and the weights on the body's
+    /// heave, pitch and roll accelerations (the crew's vertical acceleration), not on the
+    /// report's pitch angle.
+    GpcRide,
 }
 
 impl ControllerKind {
     /// Every controller, in report order.
-    pub const ALL: [ControllerKind; 7] = [
+    pub const ALL: [ControllerKind; 8] = [
         ControllerKind::Passive,
         ControllerKind::Skyhook,
         ControllerKind::GpcImplicit,
@@ -74,6 +81,7 @@ impl ControllerKind {
         ControllerKind::GpcPreview,
         ControllerKind::GpcConstrained,
         ControllerKind::Bgpc,
+        ControllerKind::GpcRide,
     ];
 
     /// The kebab-case name used in files and on the command line.
@@ -87,6 +95,7 @@ impl ControllerKind {
             ControllerKind::GpcPreview => "gpc-preview",
             ControllerKind::GpcConstrained => "gpc-constrained",
             ControllerKind::Bgpc => "bgpc",
+            ControllerKind::GpcRide => "gpc-ride",
         }
     }
 
@@ -308,6 +317,10 @@ pub struct GpcSection {
     pub q1: Vec<f64>,
     /// Control weight R1 = r1·I, per N² (default 1e-7, report §6.2).
     pub r1: f64,
+    /// What explicit GPC assumes for the current and future road heights it does not
+    /// measure: `"hold"` (default: the last measured height held over the horizon, as
+    /// MATLAB's MPC Toolbox assumes for a measured disturbance) or `"zero"`.
+    pub future_disturbance: FutureDisturbance,
 }
 
 impl Default for GpcSection {
@@ -319,6 +332,7 @@ impl Default for GpcSection {
             hd: 8,
             q1: vec![50.0, 10.0, 1.0],
             r1: 1e-7,
+            future_disturbance: FutureDisturbance::Hold,
         }
     }
 }
@@ -338,6 +352,85 @@ pub struct ControllerOverride {
     pub hc: Option<usize>,
     /// Preview horizon.
     pub hd: Option<usize>,
+    /// Explicit GPC's assumption on the unmeasured road ahead (`"hold"` or `"zero"`).
+    pub future_disturbance: Option<FutureDisturbance>,
+}
+
+/// `[ride]`: the ride preset `gpc-ride`. Its model predicts, besides the body's heave,
+/// pitch and roll accelerations, the suspension travel of every corner (identified from the
+/// same experiment as the report's models), and its constrained law keeps the predicted
+/// travels inside the bump stops.
+///
+/// Defaults, and why (`docs/control.md`, "The ride preset"):
+/// - horizons of 1 s (`hp = hd = 100` samples): at 80 km/h the road 22 m ahead, two Sine
+///   wavelengths and about two body periods (1.4 Hz), so the law sees a whole bump coming
+///   and going before it must commit; the report's 8 samples (0.08 s) are shorter than the
+///   stroke a bump needs;
+/// - 10 blocked moves of 1, 1, 2, 2, 4, 6, 10, 14, 25, 35 samples (40 QP variables for
+///   four actuators instead of 400): fine resolution now, coarse later, as in MPC practice;
+/// - weights 1, 1, 0.25 on heave (m/s²), pitch and roll (rad/s²) accelerations: the mean
+///   square vertical acceleration over four crew points at x = ±1 m, y = ±0.5 m from the
+///   CG, whose cross terms cancel; absorbed power is a weighted vertical acceleration, so
+///   this is what the 6 W criterion measures, not the report's pitch angle;
+/// - travel bound = the bump-stop clearance (the smaller of compression and rebound travel)
+///   less a 10 mm margin, softened with a penalty large enough to make it exact while it can
+///   be met.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RideSection {
+    /// Prediction horizon, samples (default 100 = 1 s).
+    pub hp: usize,
+    /// Preview horizon, samples (default 100; ≤ hp).
+    pub hd: usize,
+    /// Move-blocking lengths, samples (one per move; sum ≤ hp).
+    pub move_blocks: Vec<usize>,
+    /// Weights on the body accelerations: full car heave (m/s²)⁻², pitch and roll
+    /// (rad/s²)⁻²; quarter car: the first entry on the body acceleration.
+    pub q_accel: Vec<f64>,
+    /// Weight on each suspension travel, m⁻² (default 3000: 0.055 m of travel costs as
+    /// much as 3 m/s² of heave acceleration, which lets the body follow the road's long
+    /// waves instead of running the wheels into the stops).
+    pub q_travel: f64,
+    /// Force weight R1 = r1·I, per N² per sample (default 1e-8: a 1 kN force costs as
+    /// much as 0.1 m/s² of heave acceleration).
+    pub r1: f64,
+    /// Travel bound before the margin, m (default: the vehicle's bump-stop clearance).
+    pub travel_limit_m: Option<f64>,
+    /// Margin inside the travel bound, m (default 0.01).
+    pub travel_margin_m: f64,
+    /// Bound the travels at all (default true; false: the same law unconstrained but for
+    /// the force limit).
+    pub constrain_travel: bool,
+    /// Slack penalty relative to the QP's largest Hessian diagonal (default 100).
+    pub slack_penalty: f64,
+    /// Bound the travels at every `constraint_stride`-th sample of the horizon (default 2).
+    pub constraint_stride: usize,
+    /// Bound the travels over the first `constraint_horizon` samples (default 30 = 0.3 s,
+    /// where the identified model predicts best; ≤ hp).
+    pub constraint_horizon: usize,
+    /// Samples of the ride model's identification experiment (default 2000 = 20 s; the
+    /// report's 400 samples hold too little of the 1–2 Hz body motion for 1 s predictions).
+    pub identification_samples: usize,
+}
+
+impl Default for RideSection {
+    fn default() -> Self {
+        Self {
+            hp: 100,
+            hd: 100,
+            move_blocks: vec![1, 1, 2, 2, 4, 6, 10, 14, 25, 35],
+            q_accel: vec![1.0, 1.0, 0.25],
+            q_travel: 3000.0,
+            r1: 1e-8,
+            travel_limit_m: None,
+            travel_margin_m: 0.01,
+            constrain_travel: true,
+            slack_penalty: 100.0,
+            constraint_stride: 2,
+            constraint_horizon: 30,
+            identification_samples: 2000,
+        }
+    }
 }
 
 /// `[identification]`: the identification experiment of decision 11.
@@ -464,6 +557,8 @@ pub struct Experiment {
     pub road_change: RoadChangeSection,
     /// Adaptive GPC.
     pub adaptive: AdaptiveSection,
+    /// The ride preset `gpc-ride`.
+    pub ride: RideSection,
     /// Directory relative paths are resolved against (the experiment file's directory);
     /// not part of the file.
     #[serde(skip)]
@@ -575,8 +670,24 @@ impl Experiment {
             if let Some(v) = o.hd {
                 g.hd = v;
             }
+            if let Some(v) = o.future_disturbance {
+                g.future_disturbance = v;
+            }
         }
         g
+    }
+
+    /// The longest preview any controller of the experiment reads, samples.
+    #[must_use]
+    pub fn max_preview(&self) -> usize {
+        let mut hd = self.gpc.hd;
+        for c in self.controllers() {
+            hd = hd.max(self.gpc_for(c).hd);
+            if c == ControllerKind::GpcRide {
+                hd = hd.max(self.ride.hd);
+            }
+        }
+        hd
     }
 
     /// Number of sensor channels of the plant kind (decision 6 defaults).
@@ -670,6 +781,12 @@ impl Experiment {
         self.check_gpc("gpc", &self.gpc, n)?;
         for key in self.controller.keys() {
             match ControllerKind::from_name(key) {
+                Some(ControllerKind::GpcRide) => {
+                    return Err(self.invalid(
+                        format!("controller.{key}"),
+                        "gpc-ride is set in the [ride] section",
+                    ));
+                }
                 Some(c) if c.is_gpc() => {}
                 _ => {
                     return Err(self.invalid(
@@ -679,6 +796,8 @@ impl Experiment {
                 }
             }
         }
+
+        self.check_ride()?;
 
         let id = &self.identification;
         if !BUILTIN_ROADS.contains(&id.road.as_str())
@@ -817,6 +936,103 @@ impl Experiment {
             {
                 return Err(self.invalid(f("length_m"), "must be ≥ 10 m"));
             }
+        }
+        Ok(())
+    }
+
+    fn check_ride(&self) -> Result<(), ConfigError> {
+        let r = &self.ride;
+        if r.hp == 0 || r.hp > 500 {
+            return Err(self.invalid("ride.hp", format!("must be 1 … 500, got {}", r.hp)));
+        }
+        if r.hd > r.hp {
+            return Err(self.invalid(
+                "ride.hd",
+                format!("must be ≤ ride.hp ({}), got {}", r.hp, r.hd),
+            ));
+        }
+        if r.move_blocks.is_empty() || r.move_blocks.contains(&0) {
+            return Err(self.invalid(
+                "ride.move_blocks",
+                "give at least one block, each ≥ 1 sample",
+            ));
+        }
+        let sum: usize = r
+            .move_blocks
+            .iter()
+            .fold(0usize, |a, &b| a.saturating_add(b));
+        if sum > r.hp {
+            return Err(self.invalid(
+                "ride.move_blocks",
+                format!(
+                    "the blocks last {sum} samples, more than ride.hp = {}",
+                    r.hp
+                ),
+            ));
+        }
+        let na = match self.vehicle.model {
+            PlantKind::FullCar => 3,
+            PlantKind::QuarterCar => 1,
+        };
+        if r.q_accel.len() < na {
+            return Err(self.invalid(
+                "ride.q_accel",
+                format!("give {na} weights (heave, pitch, roll accelerations for the full car; body acceleration for the quarter car), got {}", r.q_accel.len()),
+            ));
+        }
+        for (i, q) in r.q_accel.iter().enumerate() {
+            if !(q.is_finite() && *q >= 0.0) {
+                return Err(self.invalid(
+                    format!("ride.q_accel[{i}]"),
+                    format!("must be a finite weight ≥ 0, got {q}"),
+                ));
+            }
+        }
+        if !(r.q_travel.is_finite() && r.q_travel >= 0.0) {
+            return Err(self.invalid(
+                "ride.q_travel",
+                format!("must be a finite weight ≥ 0, got {}", r.q_travel),
+            ));
+        }
+        if !(r.r1.is_finite() && r.r1 > 0.0) {
+            return Err(self.invalid(
+                "ride.r1",
+                format!("must be a finite number > 0, got {}", r.r1),
+            ));
+        }
+        if let Some(l) = r.travel_limit_m {
+            positive_finite(self, "ride.travel_limit_m", l)?;
+        }
+        if !(r.travel_margin_m.is_finite() && r.travel_margin_m >= 0.0) {
+            return Err(self.invalid(
+                "ride.travel_margin_m",
+                format!("must be a finite distance ≥ 0 m, got {}", r.travel_margin_m),
+            ));
+        }
+        positive_finite(self, "ride.slack_penalty", r.slack_penalty)?;
+        if r.constraint_horizon == 0 || r.constraint_horizon > r.hp {
+            return Err(self.invalid(
+                "ride.constraint_horizon",
+                format!(
+                    "must be 1 … ride.hp ({}), got {}",
+                    r.hp, r.constraint_horizon
+                ),
+            ));
+        }
+        if r.identification_samples < 300 || r.identification_samples > 1_000_000 {
+            return Err(self.invalid(
+                "ride.identification_samples",
+                format!("must be 300 … 1000000, got {}", r.identification_samples),
+            ));
+        }
+        if r.constraint_stride == 0 || r.constraint_stride > r.hp {
+            return Err(self.invalid(
+                "ride.constraint_stride",
+                format!(
+                    "must be 1 … ride.hp ({}), got {}",
+                    r.hp, r.constraint_stride
+                ),
+            ));
         }
         Ok(())
     }

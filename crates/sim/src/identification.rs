@@ -33,6 +33,11 @@ pub struct IdData {
     pub d: Mat<f64>,
     /// Sensor channel names (columns of `y`).
     pub output_names: Vec<String>,
+    /// The ride preset's outputs (SI body accelerations and strokes), `L × m_ride`; empty
+    /// (`L × 0`) for data read from a file without them.
+    pub y_ride: Mat<f64>,
+    /// Names of the columns of `y_ride`.
+    pub ride_names: Vec<String>,
 }
 
 /// The two identified models and their fit reports.
@@ -44,6 +49,9 @@ pub struct IdentifiedModels {
     pub with_disturbance: ArxModel,
     /// Bilinear model from MR coil currents (bGPC), when bGPC is run.
     pub bilinear: Option<ArxModel>,
+    /// The ride preset's model (outputs `y_ride`, the road as measured disturbance), when
+    /// `gpc-ride` is run.
+    pub ride: Option<ArxModel>,
     /// The data they were fitted to.
     pub data: IdData,
 }
@@ -121,9 +129,12 @@ pub fn simulate(e: &Experiment, vehicle: &Vehicle, road: &Road) -> Result<IdData
     })?;
     let mut u = Mat::zeros(l, nc);
     let mut y = Mat::zeros(l, m);
+    let mr = vehicle.ride_sensors.len();
+    let mut y_ride = Mat::zeros(l, mr);
     let mut d = Mat::zeros(l, nc);
     let mut force = vec![0.0; nc];
     let mut out = vec![0.0; m];
+    let mut out_ride = vec![0.0; mr];
     let p = plant.as_plant_mut();
     for k in 0..l {
         for (c, f) in force.iter_mut().enumerate() {
@@ -137,24 +148,27 @@ pub fn simulate(e: &Experiment, vehicle: &Vehicle, road: &Road) -> Result<IdData
                 source,
             })?;
         vehicle.sensors.measure(&*p, &mut out)?;
+        vehicle.ride_sensors.measure(&*p, &mut out_ride)?;
         let z = inputs.heights_m(p.time_s());
         for j in 0..m {
             y[(k, j)] = out[j];
+        }
+        for j in 0..mr {
+            y_ride[(k, j)] = out_ride[j];
         }
         for c in 0..nc {
             d[(k, c)] = z[c];
         }
     }
+    let channel_names =
+        |s: &vehicle_dyn::SensorModel| s.channels.iter().map(|c| c.name.clone()).collect();
     Ok(IdData {
         u,
         y,
         d,
-        output_names: vehicle
-            .sensors
-            .channels
-            .iter()
-            .map(|c| c.name.clone())
-            .collect(),
+        output_names: channel_names(&vehicle.sensors),
+        y_ride,
+        ride_names: channel_names(&vehicle.ride_sensors),
     })
 }
 
@@ -191,7 +205,45 @@ pub fn fit(e: &Experiment, data: IdData) -> Result<IdentifiedModels, SimError> {
         implicit,
         with_disturbance,
         bilinear: None,
+        ride: None,
         data,
+    })
+}
+
+/// Fits the ride preset's model: the ride outputs (body accelerations and strokes) with the
+/// road heights as measured disturbances, order `gpc.order`.
+///
+/// # Errors
+/// The data has no ride outputs (read from a file), or the fit fails.
+pub fn fit_ride(e: &Experiment, data: &IdData) -> Result<ArxModel, SimError> {
+    let (m, rc, rd) = (data.y_ride.ncols(), data.u.ncols(), data.d.ncols());
+    if m == 0 {
+        return Err(SimError::Identification {
+            what: "ride model (gpc-ride)".into(),
+            source: gpc_core::IdentificationError::InvalidSpec {
+                field: "outputs",
+                reason: "the identification data has no ride outputs (strokes and body \
+                         accelerations); gpc-ride needs the simulated identification experiment"
+                    .into(),
+            },
+        });
+    }
+    identify(
+        &ArxSpec::new(e.gpc.order, m, rc).disturbances(rd),
+        &[IdExperiment::new(data.u.as_ref(), data.y_ride.as_ref())
+            .with_disturbances(data.d.as_ref())],
+    )
+    .and_then(|model| {
+        model.with_metadata(ModelMetadata {
+            output_names: data.ride_names.clone(),
+            control_names: names("force_n", rc),
+            disturbance_names: names("road_m", rd),
+            sample_time_s: Some(e.vehicle.control_period_s),
+        })
+    })
+    .map_err(|source| SimError::Identification {
+        what: "ride model (gpc-ride)".into(),
+        source,
     })
 }
 
@@ -289,6 +341,8 @@ pub fn read_csv(path: &Path, n_corners: usize, sensors: &[String]) -> Result<IdD
         d: Mat::from_fn(l, nc, |k, c| rows[k][nc + c]),
         y: Mat::from_fn(l, m, |k, c| rows[k][2 * nc + c]),
         output_names: sensors.to_vec(),
+        y_ride: Mat::zeros(l, 0),
+        ride_names: Vec::new(),
     })
 }
 
@@ -375,6 +429,8 @@ pub fn simulate_bilinear(
         y,
         d,
         output_names: names,
+        y_ride: Mat::zeros(l, 0),
+        ride_names: Vec::new(),
     })
 }
 

@@ -1,13 +1,13 @@
 //! Control laws of the sweep, designed once per experiment and instantiated per run.
 
-use crate::config::{ActuatorKind, ControllerKind, Experiment, GpcSection};
+use crate::config::{ActuatorKind, ControllerKind, Experiment, GpcSection, RideSection};
 use crate::error::SimError;
 use crate::identification::IdentifiedModels;
 use gpc_core::ArxModel;
 use gpc_core::control::{
     AdaptiveGpc, AdaptiveSettings, BilinearGpc, BilinearSettings, ConstrainedGpc,
-    ConstraintSettings, GpcController, GpcGains, GpcSettings, Horizons, Passivity, PassivityMode,
-    Variant, Weight,
+    ConstraintSettings, GpcController, GpcGains, GpcSettings, Horizons, OutputConstraint,
+    Passivity, PassivityMode, SoftConstraints, Variant, Weight,
 };
 
 /// A designed controller, ready to be instantiated for a run.
@@ -25,6 +25,8 @@ pub enum Design {
     Bilinear(Box<BilinearGpc>),
     /// Adaptive linear GPC (online identification and redesign).
     Adaptive(Box<AdaptiveGpc>),
+    /// The ride preset: constrained preview GPC on the ride model (ride sensors).
+    Ride(Box<GpcGains>, Box<ConstraintSettings>),
 }
 
 /// A controller running in one run.
@@ -42,6 +44,8 @@ pub enum Law {
     Bilinear(Box<BilinearGpc>),
     /// Adaptive linear GPC.
     Adaptive(Box<AdaptiveGpc>),
+    /// The ride preset (outputs: the vehicle's ride sensors).
+    Ride(Box<ConstrainedGpc>),
 }
 
 /// bGPC's default current weight R1, per A² (when `[controller.bgpc] r1` is not given):
@@ -64,7 +68,74 @@ pub fn gpc_settings(g: &GpcSection, variant: Variant) -> GpcSettings {
         r1: Weight::Scalar(g.r1),
         variant,
         warm_up: gpc_core::control::WarmUp::ZeroCommand,
+        future_disturbance: g.future_disturbance,
+        move_blocks: Vec::new(),
+        output_constraints: Vec::new(),
     }
+}
+
+/// The ride preset's GPC settings for a ride model with `n_accel` body-acceleration
+/// outputs followed by `n_travel` strokes, with the travel bound `travel_max_m`
+/// (`None`: unbounded).
+#[must_use]
+pub fn ride_settings(
+    r: &RideSection,
+    n_accel: usize,
+    n_travel: usize,
+    travel_max_m: Option<f64>,
+) -> GpcSettings {
+    let mut q1: Vec<f64> = r.q_accel.iter().copied().take(n_accel).collect();
+    q1.extend(std::iter::repeat_n(r.q_travel, n_travel));
+    let output_constraints = travel_max_m.map_or_else(Vec::new, |max_abs| {
+        (n_accel..n_accel + n_travel)
+            .map(|output| OutputConstraint { output, max_abs })
+            .collect()
+    });
+    GpcSettings {
+        horizons: Horizons {
+            prediction: r.hp,
+            control: r.move_blocks.len(),
+            preview: r.hd,
+            beyond_control: gpc_core::control::BeyondControlHorizon::Zero,
+        },
+        q1: Weight::Diagonal(q1),
+        r1: Weight::Scalar(r.r1),
+        variant: Variant::Preview,
+        warm_up: gpc_core::control::WarmUp::ZeroCommand,
+        future_disturbance: gpc_core::control::FutureDisturbance::Hold,
+        move_blocks: r.move_blocks.clone(),
+        output_constraints,
+    }
+}
+
+/// Designs the ride preset from the ride model.
+fn design_ride(
+    e: &Experiment,
+    model: &ArxModel,
+    n_corners: usize,
+    stop_clearance_m: f64,
+) -> Result<Design, SimError> {
+    let r = &e.ride;
+    let n_travel = n_corners;
+    let n_accel = model.n_outputs().saturating_sub(n_travel);
+    let bound = r
+        .constrain_travel
+        .then(|| r.travel_limit_m.unwrap_or(stop_clearance_m) - r.travel_margin_m);
+    let settings = ride_settings(r, n_accel, n_travel, bound);
+    let err = |source| SimError::Control {
+        controller: ControllerKind::GpcRide.name().into(),
+        source,
+    };
+    let g = GpcGains::new(model, &settings).map_err(err)?;
+    let mut s = ConstraintSettings::symmetric(g.n_controls, e.actuator.force_limit_n);
+    s.soft = SoftConstraints {
+        penalty: r.slack_penalty,
+        stride: r.constraint_stride,
+        horizon: Some(r.constraint_horizon),
+    };
+    // Checked here, once, rather than in every run's instantiation.
+    ConstrainedGpc::new(g.clone(), s.clone()).map_err(err)?;
+    Ok(Design::Ride(Box::new(g), Box::new(s)))
 }
 
 fn gains(
@@ -92,7 +163,17 @@ pub fn design(
     models: Option<&IdentifiedModels>,
     skyhook: &[f64],
     semi_active_bounds: Option<Passivity>,
+    stop_clearance_m: f64,
 ) -> Result<Design, SimError> {
+    if c == ControllerKind::GpcRide {
+        let model = models
+            .and_then(|m| m.ride.as_ref())
+            .ok_or_else(|| SimError::Metrics {
+                run: c.name().into(),
+                message: "no ride model was identified".into(),
+            })?;
+        return design_ride(e, model, skyhook.len(), stop_clearance_m);
+    }
     let d = design_fixed(e, c, models, skyhook, semi_active_bounds)?;
     let variant = match c {
         ControllerKind::GpcImplicit => Variant::Implicit,
@@ -186,6 +267,12 @@ fn design_fixed<'a>(
             }
             Design::Constrained(Box::new(g), Box::new(s))
         }
+        ControllerKind::GpcRide => {
+            return Err(SimError::Metrics {
+                run: c.name().into(),
+                message: "gpc-ride is designed from the ride model".into(),
+            });
+        }
         ControllerKind::Bgpc => {
             let model = need(models)?
                 .bilinear
@@ -234,6 +321,14 @@ impl Design {
                 Law::Bilinear(b)
             }
             Design::Adaptive(a) => Law::Adaptive(a.clone()),
+            Design::Ride(g, s) => Law::Ride(Box::new(
+                ConstrainedGpc::new((**g).clone(), (**s).clone()).map_err(|source| {
+                    SimError::Control {
+                        controller: name.to_owned(),
+                        source,
+                    }
+                })?,
+            )),
             Design::Constrained(g, s) => Law::Constrained(Box::new(
                 ConstrainedGpc::new((**g).clone(), (**s).clone()).map_err(|source| {
                     SimError::Control {
@@ -251,7 +346,7 @@ impl Design {
         match self {
             Design::Gpc(g) => g.export().preview,
             Design::Adaptive(a) => a.controller().export().preview,
-            Design::Constrained(g, _) => g.preview(),
+            Design::Constrained(g, _) | Design::Ride(g, _) => g.preview(),
             _ => 0,
         }
     }

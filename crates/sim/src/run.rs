@@ -90,6 +90,8 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
     let mut sensing = Measurement::new(&e.sensors, m, e.sensors.seed ^ stable_hash(&label));
     let mut y_true = vec![0.0; m];
     let mut y_meas = vec![0.0; m];
+    let mut y_ride = vec![0.0; vehicle.ride_sensors.len()];
+    let mut stats = LawStats::default();
     let mut d_prev = vec![0.0; nc];
     let mut preview = vec![0.0; hd * nc];
     let mut wanted = vec![0.0; nc];
@@ -205,6 +207,20 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
                         source,
                     })?;
                 wanted.copy_from_slice(u);
+                stats.record(g);
+            }
+            Law::Ride(g) => {
+                // The ride law measures its own channels (SI accelerations and strokes),
+                // noise-free: the sensor-noise settings are per report channel.
+                vehicle.ride_sensors.measure(&*p, &mut y_ride)?;
+                let u = g.step(&y_ride, &d_prev, &preview, &[]).map_err(|source| {
+                    SimError::Control {
+                        controller: label.clone(),
+                        source,
+                    }
+                })?;
+                wanted.copy_from_slice(u);
+                stats.record(g);
             }
         }
 
@@ -236,7 +252,7 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
         }
         match &mut law {
             Law::Gpc(g) => g.set_applied(&force),
-            Law::Constrained(g) => g.set_applied(&force),
+            Law::Constrained(g) | Law::Ride(g) => g.set_applied(&force),
             Law::Bilinear(b) => b.set_applied(&force),
             Law::Adaptive(a) => a.set_applied(&force),
             _ => Ok(()),
@@ -300,7 +316,45 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
     for c in 0..nc {
         trace.static_wheel_load_n[c] = p.static_wheel_load_n(c).unwrap_or(f64::NAN);
     }
+    trace.law = stats;
     Ok(trace)
+}
+
+/// What a constrained law did over a run: how often it needed the QP, how often the QP
+/// failed (the clipped unconstrained move was applied instead), and the output-bound slack.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct LawStats {
+    /// Steps the constrained law ran (after warm-up).
+    pub steps: usize,
+    /// Steps that needed the QP (the unconstrained move broke a bound).
+    pub qp_solves: usize,
+    /// Steps whose QP failed: the clipped unconstrained move was applied.
+    pub qp_fallbacks: usize,
+    /// Steps whose solution used output-bound slack (> 1e-9 in the output's unit).
+    pub slack_steps: usize,
+    /// Largest slack used, in the bounded output's unit (m for travels).
+    pub max_slack: f64,
+}
+
+impl LawStats {
+    fn record(&mut self, g: &gpc_core::control::ConstrainedGpc) {
+        use gpc_core::control::ConstrainedStatus as S;
+        match g.status() {
+            S::WarmUp => return,
+            S::Solved { .. } => self.qp_solves += 1,
+            S::Fallback { .. } => {
+                self.qp_solves += 1;
+                self.qp_fallbacks += 1;
+            }
+            S::Unconstrained | S::Clipped => {}
+        }
+        self.steps += 1;
+        let slack = g.output_slack().iter().fold(0.0f64, |a, &b| a.max(b));
+        if slack > 1e-9 {
+            self.slack_steps += 1;
+        }
+        self.max_slack = self.max_slack.max(slack);
+    }
 }
 
 #[inline]

@@ -43,6 +43,7 @@ fn id_key(e: &Experiment) -> String {
         "roads": e.road,
         "base": e.base_dir,
         "bgpc": e.controllers().contains(&ControllerKind::Bgpc),
+        "ride": e.controllers().contains(&ControllerKind::GpcRide).then_some(e.ride.identification_samples),
     })
     .to_string()
 }
@@ -58,7 +59,7 @@ impl Setup {
         let vehicle = Vehicle::from_experiment(e)?;
         let dt = e.vehicle.control_period_s;
         let vmax = e.sweep.speeds_kmh.iter().fold(0.0f64, |a, &b| a.max(b)) / 3.6;
-        let needed = e.sweep.run_length_m + vmax * dt * (e.gpc.hd + 2) as f64;
+        let needed = e.sweep.run_length_m + vmax * dt * (e.max_preview() + 2) as f64;
         let mut road_map = BTreeMap::new();
         for name in &e.sweep.roads {
             let mut road = roads::build(e, name, needed)?;
@@ -82,6 +83,9 @@ impl Setup {
             if let Some(b) = &m.bilinear {
                 v.push(FitSummary::of("bilinear", b));
             }
+            if let Some(r) = &m.ride {
+                v.push(FitSummary::of("ride", r));
+            }
             v
         });
         let sky = vehicle.skyhook_coefficients(e.skyhook.c_sky_ns_per_m, e.skyhook.damping_ratio);
@@ -90,7 +94,14 @@ impl Setup {
         for c in controllers {
             designs.insert(
                 c,
-                law::design(e, c, models.as_deref(), &sky, passivity.clone())?,
+                law::design(
+                    e,
+                    c,
+                    models.as_deref(),
+                    &sky,
+                    passivity.clone(),
+                    vehicle.stop_clearance_m(),
+                )?,
             );
         }
         Ok(Self {
@@ -138,7 +149,25 @@ fn identify_cached(e: &Experiment, vehicle: &Vehicle) -> Result<Arc<IdentifiedMo
         let road = roads::build(e, &id.road, needed)?;
         identification::simulate(e, vehicle, &road)?
     };
+    let ride = if e.controllers().contains(&ControllerKind::GpcRide) {
+        let ride_data = if id.data_file.is_some() {
+            data.clone()
+        } else {
+            // The same experiment, run for longer (`ride.identification_samples`).
+            let mut long = e.clone();
+            long.identification.samples = e.ride.identification_samples;
+            let dt = e.vehicle.control_period_s;
+            let needed = id.speed_kmh / 3.6 * dt * e.ride.identification_samples as f64
+                + vehicle.wheelbase_m();
+            let road = roads::build(e, &id.road, needed)?;
+            identification::simulate(&long, vehicle, &road)?
+        };
+        Some(identification::fit_ride(e, &ride_data)?)
+    } else {
+        None
+    };
     let mut models = identification::fit(e, data)?;
+    models.ride = ride;
     if e.controllers().contains(&ControllerKind::Bgpc) {
         let dt = e.vehicle.control_period_s;
         let l = identification::bilinear_samples(e, vehicle.n_corners(), vehicle.sensors.len());

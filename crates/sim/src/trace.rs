@@ -40,6 +40,8 @@ pub struct Trace {
     pub current_a: Vec<f64>,
     /// Static wheel load per corner, N.
     pub static_wheel_load_n: Vec<f64>,
+    /// What a constrained law did over the run (zeros for the other laws).
+    pub law: crate::run::LawStats,
 }
 
 /// Mutable view of one step being recorded.
@@ -101,6 +103,7 @@ impl Trace {
             road_m: v(n_corners),
             current_a: v(n_corners),
             static_wheel_load_n: vec![0.0; n_corners],
+            law: crate::run::LawStats::default(),
         }
     }
 

@@ -84,6 +84,9 @@ pub struct Vehicle {
     pub integrator: Integrator,
     /// Sensor channels of the controllers (decision 6).
     pub sensors: SensorModel,
+    /// Sensor channels of the ride preset `gpc-ride` (SI body accelerations, then the
+    /// suspension strokes).
+    pub ride_sensors: SensorModel,
 }
 
 impl Vehicle {
@@ -127,10 +130,15 @@ impl Vehicle {
             PlantKind::FullCar => SensorModel::default(),
             PlantKind::QuarterCar => SensorModel::quarter_car(),
         };
+        let ride_sensors = match v.model {
+            PlantKind::FullCar => SensorModel::ride_full_car(),
+            PlantKind::QuarterCar => SensorModel::ride_quarter_car(),
+        };
         Ok(Self {
             params,
             integrator,
             sensors,
+            ride_sensors,
         })
     }
 
@@ -140,6 +148,16 @@ impl Vehicle {
         match self.params {
             VehicleParams::Full(_) => 4,
             VehicleParams::Quarter(_) => 1,
+        }
+    }
+
+    /// Bump-stop clearance, m: the smallest compression or rebound travel of any corner.
+    #[must_use]
+    pub fn stop_clearance_m(&self) -> f64 {
+        let s = |c: &vehicle_dyn::SuspensionParams| c.travel_compression_m.min(c.travel_rebound_m);
+        match &self.params {
+            VehicleParams::Full(p) => s(&p.front.suspension).min(s(&p.rear.suspension)),
+            VehicleParams::Quarter(p) => s(&p.suspension),
         }
     }
 

@@ -67,6 +67,31 @@ impl SensorModel {
             ],
         }
     }
+    /// Ride channels of the full car, all SI: heave, pitch and roll accelerations
+    /// (`heave_accel_mps2`, `pitch_accel_radps2`, `roll_accel_radps2`), then the four
+    /// suspension strokes (`stroke_fl_m` … `stroke_rr_m`, + extension). A floor point's
+    /// vertical acceleration is a linear combination of the first three.
+    pub fn ride_full_car() -> Self {
+        let mut channels = vec![
+            SensorChannel::new("heave_accel_mps2", Quantity::HeaveAccel, 1.0),
+            SensorChannel::new("pitch_accel_radps2", Quantity::PitchAccel, 1.0),
+            SensorChannel::new("roll_accel_radps2", Quantity::RollAccel, 1.0),
+        ];
+        for (i, c) in ["fl", "fr", "rl", "rr"].iter().enumerate() {
+            channels.push(SensorChannel::new(
+                &format!("stroke_{c}_m"),
+                Quantity::Stroke(i),
+                1.0,
+            ));
+        }
+        Self { channels }
+    }
+
+    /// Ride channels of the quarter car, SI: body acceleration, then the stroke.
+    pub fn ride_quarter_car() -> Self {
+        Self::quarter_car()
+    }
+
     /// Every channel in SI (scale 1), same quantities.
     pub fn si(&self) -> Self {
         Self {

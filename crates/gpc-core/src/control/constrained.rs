@@ -120,6 +120,11 @@ pub struct SoftConstraints {
     /// Impose the bounds at every `stride`-th sample of the horizon (1: every sample, the
     /// default), starting at the first: fewer rows for long horizons.
     pub stride: usize,
+    /// Impose the bounds over the first `horizon` samples only (`None`: the whole
+    /// prediction horizon). An identified model predicts the near future best; a bound on
+    /// a far, poorly predicted sample would make the law act on a prediction error.
+    #[serde(default)]
+    pub horizon: Option<usize>,
 }
 
 impl Default for SoftConstraints {
@@ -127,6 +132,7 @@ impl Default for SoftConstraints {
         Self {
             penalty: 1e4,
             stride: 1,
+            horizon: None,
         }
     }
 }
@@ -392,12 +398,13 @@ impl ConstrainedGpc {
         }
         if !(settings.soft.penalty.is_finite() && settings.soft.penalty > 0.0)
             || settings.soft.stride == 0
+            || settings.soft.horizon == Some(0)
         {
             return bad(
                 "soft",
                 format!(
-                    "penalty must be finite and > 0 and stride ≥ 1, got {} and {}",
-                    settings.soft.penalty, settings.soft.stride
+                    "penalty must be finite and > 0, stride and horizon ≥ 1, got {}, {} and {:?}",
+                    settings.soft.penalty, settings.soft.stride, settings.soft.horizon
                 ),
             );
         }
@@ -429,7 +436,8 @@ impl ConstrainedGpc {
         let (m, hp) = (gains.n_outputs, gains.settings.horizons.prediction);
         let cons = gains.settings.output_constraints.clone();
         let mut out = Vec::new();
-        for j in (0..hp).step_by(settings.soft.stride) {
+        let horizon = settings.soft.horizon.unwrap_or(hp).min(hp);
+        for j in (0..horizon).step_by(settings.soft.stride) {
             for (k, c) in cons.iter().enumerate() {
                 out.push(OutRow {
                     row: j * m + c.output,

@@ -14,7 +14,7 @@ pub use bilinear::{BilinearGpc, BilinearMethod, BilinearSettings, BilinearStatus
 mod constrained;
 pub use constrained::{
     ConstrainedGpc, ConstrainedStatus, ConstraintHandling, ConstraintSettings, Passivity,
-    PassivityMode, QpSettings,
+    PassivityMode, QpSettings, SoftConstraints,
 };
 mod export;
 pub use export::{GAINS_FORMAT, GAINS_FORMAT_VERSION, GainExport};
