@@ -57,6 +57,46 @@ pub enum Command {
     ///
     /// Example: ridectl reproduce --out report   (then open report/README.md)
     Reproduce(ReproduceArgs),
+    /// The clairvoyant active-suspension bound beside the passive vehicle: full-state
+    /// linear MPC with the road known 1 s ahead, |travel| ≤ 0.09 m (issue 18 item 7).
+    ///
+    /// Prints absorbed power 1 m ahead of and behind the CG, peak travel, stop contact
+    /// and peak force per road and speed; writes bound.csv and bound.json into --out.
+    /// Example: ridectl bound --roads sine,perryman3 --speeds 20,50,80
+    Bound(BoundArgs),
+}
+
+/// Options of `ridectl bound`.
+#[derive(Debug, Args)]
+pub struct BoundArgs {
+    /// Experiment file (TOML) [default: the embedded report set-up]; its vehicle, run
+    /// length, roads and speeds are used (its controllers are not).
+    #[arg(long, short, value_name = "FILE.toml")]
+    pub config: Option<std::path::PathBuf>,
+    /// Roads, comma-separated (overrides sweep.roads).
+    #[arg(long, value_delimiter = ',', value_name = "NAMES")]
+    pub roads: Option<Vec<String>>,
+    /// Speeds in km/h, comma-separated (overrides sweep.speeds_kmh).
+    #[arg(long, value_delimiter = ',', value_name = "KMH")]
+    pub speeds: Option<Vec<f64>>,
+    /// Output directory (created; files are replaced atomically).
+    #[arg(long, short, value_name = "DIR", default_value = "ridectl-bound")]
+    pub out: std::path::PathBuf,
+    /// Prediction and preview horizon, control periods [default: 100].
+    #[arg(long, value_name = "STEPS")]
+    pub horizon: Option<usize>,
+    /// Move blocks over the horizon [default: 12].
+    #[arg(long, value_name = "N")]
+    pub blocks: Option<usize>,
+    /// Travel limit at every corner, m [default: 0.09].
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pub travel_limit_m: Option<f64>,
+    /// Force weight, per N² [default: 1e-10].
+    #[arg(long, value_name = "W", allow_negative_numbers = true)]
+    pub force_weight: Option<f64>,
+    /// Worker threads (0 = one per core). Results do not depend on it.
+    #[arg(long, short = 'j', default_value_t = 0)]
+    pub threads: usize,
 }
 
 /// Options of `ridectl reproduce`.

@@ -6,6 +6,7 @@
 //! failures and failures to write output.
 
 mod args;
+mod bound_cmd;
 mod error;
 mod identify;
 mod output;
@@ -29,6 +30,7 @@ fn main() -> ExitCode {
         Command::Damper(a) => sim_cmds::damper(a, &mut io::stdout().lock()),
         Command::Presets => sim_cmds::presets(&mut io::stdout().lock()),
         Command::Reproduce(a) => sim_cmds::reproduce(a, &mut io::stdout().lock()),
+        Command::Bound(a) => bound_cmd::bound(a, &mut io::stdout().lock()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

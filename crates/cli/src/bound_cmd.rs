@@ -1,0 +1,120 @@
+//! `ridectl bound`: the clairvoyant active-suspension bound beside the passive vehicle
+//! (issue 18 item 7); all logic lives in `sim::bound`.
+
+use crate::args::BoundArgs;
+use crate::error::CliError;
+use sim::bound::{BoundResults, BoundSettings, bound_sweep, rows_csv};
+use sim::config::Experiment;
+use sim::summary::fmt_speed;
+use sim::{Setup, SimError};
+use std::io::Write;
+
+/// `ridectl bound`.
+pub fn bound(a: &BoundArgs, w: &mut dyn Write) -> Result<(), CliError> {
+    let mut e = match a.config.as_deref() {
+        Some(p) => Experiment::from_path(p).map_err(SimError::from)?,
+        None => Experiment::embedded_default(),
+    };
+    if let Some(s) = &a.speeds {
+        e.sweep.speeds_kmh = s.clone();
+    }
+    if let Some(r) = &a.roads {
+        e.sweep.roads = r.clone();
+    }
+    // The bound needs no identification or GPC design: only the passive vehicle is set up.
+    e.sweep.controllers = Vec::new();
+    e.validate().map_err(SimError::from)?;
+    let defaults = BoundSettings::default();
+    let settings = BoundSettings {
+        horizon_steps: a.horizon.unwrap_or(defaults.horizon_steps),
+        n_blocks: a.blocks.unwrap_or(defaults.n_blocks),
+        travel_limit_m: a.travel_limit_m.unwrap_or(defaults.travel_limit_m),
+        force_weight: a.force_weight.unwrap_or(defaults.force_weight),
+        ..defaults
+    };
+    settings.validate().map_err(SimError::from)?;
+    let start = std::time::Instant::now();
+    let setup = Setup::new(e)?;
+    let roads = setup.experiment.sweep.roads.clone();
+    let speeds = setup.experiment.sweep.speeds_kmh.clone();
+    let results = bound_sweep(&setup, &roads, &speeds, &settings, a.threads)?;
+    let elapsed = start.elapsed().as_secs_f64();
+    print_table(&results, w).map_err(CliError::Print)?;
+    let json = serde_json::json!({
+        "bound": &results,
+        "experiment": setup.experiment.to_toml(),
+        "elapsed_s_not_reproducible": elapsed,
+    });
+    let json =
+        serde_json::to_string_pretty(&json).map_err(|e| CliError::Internal(e.to_string()))?;
+    sim::output::write_atomic(&a.out.join("bound.json"), json.as_bytes())?;
+    sim::output::write_atomic(
+        &a.out.join("bound.csv"),
+        rows_csv(&results.rows)?.as_bytes(),
+    )?;
+    let qp: usize = results.rows.iter().map(|r| r.qp_solves).sum();
+    let steps: usize = results
+        .rows
+        .iter()
+        .filter(|r| r.controller == sim::bound::BOUND_NAME)
+        .map(|r| r.steps)
+        .sum();
+    writeln!(
+        w,
+        "\n{} bound runs, {steps} control periods ({qp} QPs solved) in {elapsed:.2} s; wrote {} and {}",
+        results.rows.len() / 2,
+        a.out.join("bound.csv").display(),
+        a.out.join("bound.json").display()
+    )
+    .map_err(CliError::Print)
+}
+
+fn print_table(r: &BoundResults, w: &mut dyn Write) -> std::io::Result<()> {
+    let x = r.settings.point_offset_m;
+    writeln!(
+        w,
+        "Clairvoyant bound (full-state linear MPC, {} periods of road preview, |travel| ≤ {} m) beside the passive vehicle",
+        r.settings.horizon_steps, r.settings.travel_limit_m
+    )?;
+    writeln!(
+        w,
+        "absorbed power (W) at x = +{x} m / −{x} m from the CG; peak travel (m); stop contact; peak force (kN)"
+    )?;
+    writeln!(
+        w,
+        "{:<10} {:>6} | {:>9} {:>9} {:>7} {:>4} | {:>8} {:>8} {:>7} {:>4} {:>7} {:>6}",
+        "road",
+        "km/h",
+        "pas +x",
+        "pas −x",
+        "travel",
+        "stop",
+        "bnd +x",
+        "bnd −x",
+        "travel",
+        "stop",
+        "F kN",
+        "QPs"
+    )?;
+    for pair in r.rows.chunks(2) {
+        let (p, b) = (&pair[0], &pair[1]);
+        let yn = |s: bool| if s { "yes" } else { "no" };
+        writeln!(
+            w,
+            "{:<10} {:>6} | {:>9.3} {:>9.3} {:>7.4} {:>4} | {:>8.3} {:>8.3} {:>7.4} {:>4} {:>7.1} {:>6}",
+            p.road,
+            fmt_speed(p.speed_kmh),
+            p.absorbed_power_front_w,
+            p.absorbed_power_rear_w,
+            p.peak_travel_m,
+            yn(p.stop_contact),
+            b.absorbed_power_front_w,
+            b.absorbed_power_rear_w,
+            b.peak_travel_m,
+            yn(b.stop_contact),
+            b.peak_force_n / 1000.0,
+            b.qp_solves
+        )?;
+    }
+    Ok(())
+}
