@@ -43,7 +43,6 @@ pub fn bound(a: &BoundArgs, w: &mut dyn Write) -> Result<(), CliError> {
     let json = serde_json::json!({
         "bound": &results,
         "experiment": setup.experiment.to_toml(),
-        "elapsed_s_not_reproducible": elapsed,
     });
     let json =
         serde_json::to_string_pretty(&json).map_err(|e| CliError::Internal(e.to_string()))?;
@@ -53,6 +52,7 @@ pub fn bound(a: &BoundArgs, w: &mut dyn Write) -> Result<(), CliError> {
         rows_csv(&results.rows)?.as_bytes(),
     )?;
     let qp: usize = results.rows.iter().map(|r| r.qp_solves).sum();
+    let warm: usize = results.rows.iter().map(|r| r.warm_solves).sum();
     let steps: usize = results
         .rows
         .iter()
@@ -61,8 +61,9 @@ pub fn bound(a: &BoundArgs, w: &mut dyn Write) -> Result<(), CliError> {
         .sum();
     writeln!(
         w,
-        "\n{} bound runs, {steps} control periods ({qp} QPs solved) in {elapsed:.2} s; wrote {} and {}",
+        "\n{} bound runs, {steps} control periods ({} with an active constraint, {qp} of them solved by Clarabel, {warm} by the verified warm start) in {elapsed:.2} s; wrote {} and {}",
         results.rows.len() / 2,
+        qp + warm,
         a.out.join("bound.csv").display(),
         a.out.join("bound.json").display()
     )
@@ -82,7 +83,7 @@ fn print_table(r: &BoundResults, w: &mut dyn Write) -> std::io::Result<()> {
     )?;
     writeln!(
         w,
-        "{:<10} {:>6} | {:>9} {:>9} {:>7} {:>4} | {:>8} {:>8} {:>7} {:>4} {:>7} {:>6}",
+        "{:<10} {:>6} | {:>9} {:>9} {:>7} {:>4} | {:>8} {:>8} {:>7} {:>4} {:>7} {:>6} {:>8}",
         "road",
         "km/h",
         "pas +x",
@@ -94,14 +95,15 @@ fn print_table(r: &BoundResults, w: &mut dyn Write) -> std::io::Result<()> {
         "travel",
         "stop",
         "F kN",
-        "QPs"
+        "constr",
+        "Clarabel"
     )?;
     for pair in r.rows.chunks(2) {
         let (p, b) = (&pair[0], &pair[1]);
         let yn = |s: bool| if s { "yes" } else { "no" };
         writeln!(
             w,
-            "{:<10} {:>6} | {:>9.3} {:>9.3} {:>7.4} {:>4} | {:>8.3} {:>8.3} {:>7.4} {:>4} {:>7.1} {:>6}",
+            "{:<10} {:>6} | {:>9.3} {:>9.3} {:>7.4} {:>4} | {:>8.3} {:>8.3} {:>7.4} {:>4} {:>7.1} {:>6} {:>8}",
             p.road,
             fmt_speed(p.speed_kmh),
             p.absorbed_power_front_w,
@@ -113,6 +115,7 @@ fn print_table(r: &BoundResults, w: &mut dyn Write) -> std::io::Result<()> {
             b.peak_travel_m,
             yn(b.stop_contact),
             b.peak_force_n / 1000.0,
+            b.warm_solves + b.qp_solves,
             b.qp_solves
         )?;
     }
