@@ -13,8 +13,8 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-/// The embedded default experiment: modified HMMWV, 7-DOF, Sine road, open loop and the
-/// three linear GPC variants, 5 … 80 km/h (README decision 12). `ridectl sweep` with no
+/// The embedded default experiment: modified HMMWV, 7-DOF, Sine road, open loop, the
+/// three linear GPC variants of the report and the ride preset `gpc-ride`, 5 … 80 km/h (README decision 12). `ridectl sweep` with no
 /// arguments runs it.
 pub const DEFAULT_EXPERIMENT: &str = include_str!("../experiments/report_sine.toml");
 
@@ -293,6 +293,7 @@ impl Default for SweepSection {
                 ControllerKind::GpcImplicit,
                 ControllerKind::GpcExplicit,
                 ControllerKind::GpcPreview,
+                ControllerKind::GpcRide,
             ],
             run_length_m: 150.0,
             log_speeds_kmh: vec![50.0],
@@ -1119,7 +1120,7 @@ mod tests {
         assert_eq!(e.sweep.speeds_kmh.len(), 16);
         assert_eq!(e.sweep.speeds_kmh[0], 5.0);
         assert_eq!(e.sweep.speeds_kmh[15], 80.0);
-        assert_eq!(e.controllers().len(), 4);
+        assert_eq!(e.controllers().len(), 5);
         assert_eq!(e.gpc.q1, [50.0, 10.0, 1.0]);
     }
 
