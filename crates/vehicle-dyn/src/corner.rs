@@ -82,6 +82,14 @@ impl CornerModel {
             * stop_excursion_m(s, self.travel_rebound_m, self.travel_compression_m)
     }
 
+    /// The bump-stop part of [`Self::suspension_force_n`] at stroke `s` (m, + extension):
+    /// N, + up on the body, 0 within the travel.
+    #[inline]
+    pub fn stop_force_n(&self, s: f64) -> f64 {
+        -self.bump_stop_n_per_m
+            * stop_excursion_m(s, self.travel_rebound_m, self.travel_compression_m)
+    }
+
     /// Dynamic tire force on the wheel (N, + up, relative to the static load) for tire
     /// deflection `road − wheel` (m) and its rate (m/s). With `linear == false` the tire
     /// lifts off: the force never goes below `−static_load_n`, so the total load

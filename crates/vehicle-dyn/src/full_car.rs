@@ -336,6 +336,12 @@ impl FullCar {
             }
             Quantity::SuspensionForce(i) => aux.susp[corner(i)?],
             Quantity::ElementForce(i) => aux.element[corner(i)?],
+            Quantity::StopForce(i) => {
+                let i = corner(i)?;
+                // The stroke as the derivative forms it (same grouping, same bits).
+                let s = (x[0] - x[3 + i]) + (self.pos_y[i] * x[2] - self.pos_x[i] * x[1]);
+                self.corners[i].stop_force_n(s)
+            }
             Quantity::RoadHeight(i) => aux.road[corner(i)?],
         })
     }
@@ -552,7 +558,12 @@ mod tests {
                     fast.quantity(Quantity::Stroke(i)).unwrap(),
                     &fast.corners[i],
                 );
-                on_stop += usize::from(s > c.travel_rebound_m || s < -c.travel_compression_m);
+                let past = s > c.travel_rebound_m || s < -c.travel_compression_m;
+                let stop = fast.quantity(Quantity::StopForce(i)).unwrap();
+                assert_eq!(past, stop != 0.0, "step {k} corner {i}: stop force {stop}");
+                // Compression (s < 0) pushes the body up, rebound pulls it down.
+                assert!(stop * s <= 0.0, "step {k} corner {i}: {stop} at stroke {s}");
+                on_stop += usize::from(past);
             }
         }
         (airborne, on_stop)

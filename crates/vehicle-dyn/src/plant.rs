@@ -66,6 +66,10 @@ pub enum Quantity {
     SuspensionForce(usize),
     /// Force of the corner's force element, N, + up on the body (0 without one).
     ElementForce(usize),
+    /// Bump-stop (or rebound-stop) part of the suspension force on the body, N, + up: 0
+    /// while the stroke is within its travel, `−k_stop · excursion` past a stop. Computed
+    /// from the end-of-step state on demand (the step does no extra work for it).
+    StopForce(usize),
     /// Road height under the tire, m.
     RoadHeight(usize),
 }

@@ -131,6 +131,7 @@ impl QuarterCar {
             Quantity::WheelLoad(0) => (self.corner.static_load_n + aux.tire).max(0.0),
             Quantity::SuspensionForce(0) => aux.susp,
             Quantity::ElementForce(0) => aux.element,
+            Quantity::StopForce(0) => self.corner.stop_force_n(x[0] - x[1]),
             Quantity::RoadHeight(0) => aux.road,
             _ => return None,
         })
