@@ -137,32 +137,87 @@ fn print_table(
     }
     writeln!(
         w,
-        "\n{:<10} {:>6} {:<16} {:>10} {:>7} {:>10} {:>10} {:>10} {:>8}",
-        "road", "km/h", "controller", "J_y", "Ĵ_y", "F rms N", "P rms W", "F peak N", "AP W"
+        "\n{:<10} {:>6} {:<17} {:>10} {:>7} {:>10} {:>10} {:>10} {:>8} {:>8} {:>7}",
+        "road",
+        "km/h",
+        "controller",
+        "J_y",
+        "Ĵ_y",
+        "F rms N",
+        "P rms W",
+        "F peak N",
+        "AP W",
+        "AP CG W",
+        "peak g"
     )?;
+    let g = sim::metrics::STANDARD_GRAVITY_MPS2;
+    let mut any_stop = false;
     for r in rows {
+        // `*`: the run touched a bump or rebound stop.
+        let touched = r.stop_contact_fraction > 0.0;
+        any_stop |= touched;
+        let name = format!("{}{}", r.controller, if touched { "*" } else { "" });
         writeln!(
             w,
-            "{:<10} {:>6} {:<16} {:>10.4} {:>7.3} {:>10.1} {:>10.1} {:>10.1} {:>8.3}",
+            "{:<10} {:>6} {:<17} {:>10.4} {:>7.3} {:>10.1} {:>10.1} {:>10.1} {:>8.3} {:>8.3} {:>7.3}",
             r.road,
             sim::summary::fmt_speed(r.speed_kmh),
-            r.controller,
+            name,
             r.j_y,
             r.j_y_hat,
             r.rms_force_n,
             r.rms_power_w,
             r.peak_force_n,
-            r.absorbed_power_w
+            r.absorbed_power_w,
+            r.absorbed_power_cg_w,
+            r.peak_driver_accel_mps2 / g
         )?;
     }
+    writeln!(
+        w,
+        "AP: absorbed power at the driver (metrics.driver_x_m/y_m) and at the CG; peak g: peak \
+         vertical acceleration at the driver"
+    )?;
+    if any_stop {
+        writeln!(
+            w,
+            "*: the run touched a bump or rebound stop (stop_contact_fraction > 0 in summary.csv)"
+        )?;
+    }
+    let fmt = |v: Option<f64>, status: &str| {
+        v.map_or_else(|| status.to_owned(), |v| format!("{v:.1} km/h"))
+    };
     let limits = sim::report::ride_limits(setup, rows).unwrap_or_default();
     if !limits.is_empty() {
-        writeln!(w, "\nride-limited speed (6 W absorbed power):")?;
+        writeln!(
+            w,
+            "\nride-limited speed (6 W absorbed power; at the driver, at the CG):"
+        )?;
         for l in limits {
-            let v = l
-                .speed_kmh
-                .map_or_else(|| l.status.to_owned(), |v| format!("{v:.1} km/h"));
-            writeln!(w, "  {:<10} {:<16} {v}", l.road, l.controller)?;
+            writeln!(
+                w,
+                "  {:<10} {:<16} {:<28} CG {}",
+                l.road,
+                l.controller,
+                fmt(l.speed_kmh, l.status),
+                fmt(l.cg_speed_kmh, l.cg_status)
+            )?;
+        }
+    }
+    let limits = sim::report::obstacle_limits(setup, rows).unwrap_or_default();
+    if !limits.is_empty() {
+        writeln!(
+            w,
+            "\nobstacle-limited speed (2.5 g peak vertical acceleration at the driver):"
+        )?;
+        for l in limits {
+            writeln!(
+                w,
+                "  {:<10} {:<16} {}",
+                l.road,
+                l.controller,
+                fmt(l.speed_kmh, l.status)
+            )?;
         }
     }
     Ok(())

@@ -60,6 +60,8 @@ fn j_y(
         stroke_velocity_mps: &t.stroke_velocity_mps[from * nc..to * nc],
         n_corners: nc,
         body_accel_mps2: &t.body_accel_mps2[from..to],
+        driver_accel_mps2: &t.driver_accel_mps2[from..to],
+        stop_force_n: &t.stop_force_n[from * nc..to * nc],
         travel_m: &t.stroke_m[from * nc..to * nc],
         tire_force_n: &t.tire_force_n[from * nc..to * nc],
         static_wheel_load_n: &t.static_wheel_load_n,

@@ -379,6 +379,35 @@ impl Default for IdentificationSection {
     }
 }
 
+/// `[metrics]`: where the ride metrics are taken (README decision 8, `vehicle.md` §5.2).
+///
+/// The ride metrics (absorbed power, ISO 2631 a_w and VDV, the 2.5 g obstacle criterion)
+/// use the floor's vertical acceleration at the driver, `a_z = z̈ − x·θ̈ + y·φ̈` (θ + nose
+/// down, φ + left side up), with no seat model. The default point is Project Chrono's
+/// HMMWV (`src/chrono_models/vehicle/hmmwv/HMMWV_Chassis.cpp`, `m_driverCsys`): the driver
+/// at (0.87, 0.7, 1.05) m in the chassis frame with the body's centre of mass at
+/// (0.056, 0, 0.213) m, i.e. about 0.8 m ahead of it and 0.7 m left of the centreline
+/// (left-hand drive; earlier versions put it 0.27 m off the centreline), so 0.8 m ahead and
+/// 0.5 m left, mid-range. The quarter car has no pitch or roll, so there the point is the
+/// sprung mass whatever these say.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MetricsSection {
+    /// Driver's floor point ahead of the CG, m (+ ahead; default 0.8).
+    pub driver_x_m: f64,
+    /// Driver's floor point left of the CG, m (+ left; default 0.5).
+    pub driver_y_m: f64,
+}
+
+impl Default for MetricsSection {
+    fn default() -> Self {
+        Self {
+            driver_x_m: 0.8,
+            driver_y_m: 0.5,
+        }
+    }
+}
+
 /// `[skyhook]`: the skyhook baseline.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -464,6 +493,8 @@ pub struct Experiment {
     pub road_change: RoadChangeSection,
     /// Adaptive GPC.
     pub adaptive: AdaptiveSection,
+    /// Where the ride metrics are taken.
+    pub metrics: MetricsSection,
     /// Directory relative paths are resolved against (the experiment file's directory);
     /// not part of the file.
     #[serde(skip)]
@@ -788,6 +819,18 @@ impl Experiment {
             return Err(self.invalid("adaptive.dither_n", "must be ≥ 0"));
         }
 
+        for (field, v, bound) in [
+            ("metrics.driver_x_m", self.metrics.driver_x_m, 10.0),
+            ("metrics.driver_y_m", self.metrics.driver_y_m, 5.0),
+        ] {
+            if !(v.is_finite() && v.abs() <= bound) {
+                return Err(self.invalid(
+                    field,
+                    format!("must be a distance from the CG within ±{bound} m, got {v}"),
+                ));
+            }
+        }
+
         let mut names = std::collections::BTreeSet::new();
         for (i, r) in self.road.iter().enumerate() {
             let f = |k: &str| format!("road[{i}].{k}");
@@ -912,6 +955,7 @@ mod tests {
         let e = Experiment::from_toml_str("", "x", Path::new(".")).unwrap();
         assert_eq!(e.sweep, SweepSection::default());
         assert_eq!(e.gpc, GpcSection::default());
+        assert_eq!((e.metrics.driver_x_m, e.metrics.driver_y_m), (0.8, 0.5));
     }
 
     fn err(text: &str) -> String {
@@ -931,6 +975,9 @@ mod tests {
         assert!(err("[vehicle]\npreset = \"tank\"").contains("vehicle.preset"));
         assert!(err("[identification]\nsamples = 10").contains("identification.samples"));
         assert!(err("[[road]]\nname = \"r\"").contains("road[0].file"));
+        assert!(err("[metrics]\ndriver_x_m = 20.0").contains("metrics.driver_x_m"));
+        assert!(err("[metrics]\ndriver_y_m = nan").contains("metrics.driver_y_m"));
+        assert!(err("[metrics]\ndriver_z_m = 1.0").contains("driver_z_m"));
     }
 
     #[test]

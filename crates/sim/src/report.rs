@@ -3,9 +3,9 @@
 //! | file | what |
 //! | --- | --- |
 //! | `summary.csv` | one row per road × speed × controller with every metric ([`crate::summary::CSV_COLUMNS`]) |
-//! | `summary.json` | the same rows, the ride-limited (6 W) speeds, the identification fits, the experiment |
+//! | `summary.json` | the same rows (with the contact metrics per corner), the ride-limited (6 W, driver and CG) and obstacle-limited (2.5 g) speeds, the identification fits, the experiment |
 //! | `log.mcap` | time histories at the logged speeds and every run's metrics ([`crate::mcap_log`]) |
-//! | `plots/<road>_<metric>.svg` | metric against speed (report figs 6, 7, 9, 11) and a 2×2 panel |
+//! | `plots/<road>_<metric>.svg` | metric against speed (report figs 6, 7, 9, 11), absorbed power at the driver with the 6 W line and ride-limited speeds, bump-stop contact fraction, and a 2×3 panel of the four report metrics and these two |
 //! | `plots/<road>_<speed>kmh_<signal>.svg` | time histories (report figs 8, 10, 12) |
 //! | `identification/*.json` | the identified ARX models (gpc-core's model format) |
 //! | `points/*.json` | finished groups, for `--resume` and `ridectl merge` |
@@ -13,7 +13,10 @@
 //! Every file is written atomically (temporary file, then rename).
 
 use crate::error::SimError;
-use crate::metrics::{ABSORBED_POWER_LIMIT_W, RideLimit, ride_limited_speed};
+use crate::metrics::{
+    ABSORBED_POWER_LIMIT_W, OBSTACLE_ACCEL_LIMIT_MPS2, RideLimit, obstacle_limited_speed,
+    ride_limited_speed,
+};
 use crate::output::{write_atomic, write_atomic_with};
 use crate::plots::{self, Metric, Response};
 use crate::setup::Setup;
@@ -34,51 +37,123 @@ pub struct RideLimitRow {
     pub road: String,
     /// Controller.
     pub controller: String,
-    /// Speed at which the absorbed power reaches 6 W, km/h, interpolated over the sweep;
-    /// `None` when it never does or is above 6 W already at the lowest speed.
+    /// Speed at which the absorbed power at the driver reaches 6 W, km/h, interpolated
+    /// over the sweep; `None` when it never does or is above 6 W already at the lowest speed.
+    pub speed_kmh: Option<f64>,
+    /// `reached`, `below-limit-at-all-speeds` or `above-limit-at-lowest-speed`.
+    pub status: &'static str,
+    /// The same from the absorbed power at the CG, km/h.
+    pub cg_speed_kmh: Option<f64>,
+    /// Status of `cg_speed_kmh`.
+    pub cg_status: &'static str,
+}
+
+/// The obstacle-limited speed of one controller on one road: where the peak vertical
+/// acceleration at the driver reaches 2.5 g (NRMM, `vehicle.md` §5.2).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ObstacleLimitRow {
+    /// Road.
+    pub road: String,
+    /// Controller.
+    pub controller: String,
+    /// Lowest speed at which the peak driver acceleration reaches 2.5 g, km/h,
+    /// interpolated over the sweep; `None` outside it.
     pub speed_kmh: Option<f64>,
     /// `reached`, `below-limit-at-all-speeds` or `above-limit-at-lowest-speed`.
     pub status: &'static str,
 }
 
-/// Ride-limited speeds per road and controller.
-///
-/// # Errors
-/// Never in practice (rows come sorted by speed per road); a failure names the road.
-pub fn ride_limits(setup: &Setup, rows: &[SummaryRow]) -> Result<Vec<RideLimitRow>, SimError> {
+fn status(l: RideLimit) -> &'static str {
+    match l {
+        RideLimit::At(_) => "reached",
+        RideLimit::Below => "below-limit-at-all-speeds",
+        RideLimit::AboveAtLowest => "above-limit-at-lowest-speed",
+    }
+}
+
+/// Per road and controller (in experiment order), the limit crossings of the metrics
+/// `values` picks from each row, found by `find` over the swept speeds.
+fn crossings<const K: usize>(
+    setup: &Setup,
+    rows: &[SummaryRow],
+    values: impl Fn(&SummaryRow) -> [f64; K],
+    find: impl Fn(&[f64], &[f64]) -> Result<RideLimit, crate::metrics::MetricsError>,
+) -> Result<Vec<(String, String, [RideLimit; K])>, SimError> {
     let e = &setup.experiment;
     let mut out = Vec::new();
     for road in &e.sweep.roads {
         for c in e.controllers() {
-            let mut pts: Vec<(f64, f64)> = rows
+            let mut pts: Vec<(f64, [f64; K])> = rows
                 .iter()
                 .filter(|r| &r.road == road && r.controller == c.name())
-                .map(|r| (r.speed_kmh, r.absorbed_power_w))
+                .map(|r| (r.speed_kmh, values(r)))
                 .collect();
             if pts.is_empty() {
                 continue;
             }
             pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let (v, p): (Vec<f64>, Vec<f64>) = pts.into_iter().unzip();
-            let lim = ride_limited_speed(&v, &p, ABSORBED_POWER_LIMIT_W).map_err(|err| {
-                SimError::Metrics {
+            let v: Vec<f64> = pts.iter().map(|p| p.0).collect();
+            let mut lims = [RideLimit::Below; K];
+            for (k, lim) in lims.iter_mut().enumerate() {
+                let p: Vec<f64> = pts.iter().map(|p| p.1[k]).collect();
+                *lim = find(&v, &p).map_err(|err| SimError::Metrics {
                     run: format!("{road} {}", c.name()),
                     message: err.to_string(),
-                }
-            })?;
-            out.push(RideLimitRow {
-                road: road.clone(),
-                controller: c.name().to_owned(),
-                speed_kmh: lim.as_kmh(),
-                status: match lim {
-                    RideLimit::At(_) => "reached",
-                    RideLimit::Below => "below-limit-at-all-speeds",
-                    RideLimit::AboveAtLowest => "above-limit-at-lowest-speed",
-                },
-            });
+                })?;
+            }
+            out.push((road.clone(), c.name().to_owned(), lims));
         }
     }
     Ok(out)
+}
+
+/// Ride-limited speeds per road and controller, at the driver and at the CG.
+///
+/// # Errors
+/// Never in practice (rows come sorted by speed per road); a failure names the road.
+pub fn ride_limits(setup: &Setup, rows: &[SummaryRow]) -> Result<Vec<RideLimitRow>, SimError> {
+    let found = crossings(
+        setup,
+        rows,
+        |r| [r.absorbed_power_w, r.absorbed_power_cg_w],
+        |v, p| ride_limited_speed(v, p, ABSORBED_POWER_LIMIT_W),
+    )?;
+    Ok(found
+        .into_iter()
+        .map(|(road, controller, [driver, cg])| RideLimitRow {
+            road,
+            controller,
+            speed_kmh: driver.as_kmh(),
+            status: status(driver),
+            cg_speed_kmh: cg.as_kmh(),
+            cg_status: status(cg),
+        })
+        .collect())
+}
+
+/// Obstacle-limited (2.5 g at the driver) speeds per road and controller.
+///
+/// # Errors
+/// As [`ride_limits`].
+pub fn obstacle_limits(
+    setup: &Setup,
+    rows: &[SummaryRow],
+) -> Result<Vec<ObstacleLimitRow>, SimError> {
+    let found = crossings(
+        setup,
+        rows,
+        |r| [r.peak_driver_accel_mps2],
+        |v, p| obstacle_limited_speed(v, p, OBSTACLE_ACCEL_LIMIT_MPS2),
+    )?;
+    Ok(found
+        .into_iter()
+        .map(|(road, controller, [l])| ObstacleLimitRow {
+            road,
+            controller,
+            speed_kmh: l.as_kmh(),
+            status: status(l),
+        })
+        .collect())
 }
 
 /// `summary.json`.
@@ -91,6 +166,7 @@ struct SummaryJson<'a> {
     experiment_dir: String,
     identification: &'a [crate::identification::FitSummary],
     ride_limited_speed: Vec<RideLimitRow>,
+    obstacle_limited_speed: Vec<ObstacleLimitRow>,
     rows: &'a [SummaryRow],
 }
 
@@ -111,6 +187,7 @@ pub fn write_summary(setup: &Setup, rows: &[SummaryRow], out: &Path) -> Result<(
             .to_string(),
         identification: &setup.fits,
         ride_limited_speed: ride_limits(setup, rows)?,
+        obstacle_limited_speed: obstacle_limits(setup, rows)?,
         rows,
     };
     let text = serde_json::to_string_pretty(&json).map_err(|e| SimError::Output {
@@ -226,9 +303,60 @@ pub fn write_plots(
             save(file, plots::render_svg(&fig).map_err(plot_err(&p))?)?;
             figs.push(fig);
         }
+        // The ride limit (every controller, the open loop included) and the bump-stop
+        // contact against speed.
+        let limits = ride_limits(setup, &rows)?;
+        let per_controller = |f: &dyn Fn(&SummaryRow) -> f64| -> Vec<(String, Vec<f64>)> {
+            controllers
+                .iter()
+                .map(|c| {
+                    let y = speeds
+                        .iter()
+                        .map(|&v| {
+                            rows.iter()
+                                .find(|r| {
+                                    &r.road == road && r.controller == c.name() && r.speed_kmh == v
+                                })
+                                .map_or(f64::NAN, f)
+                        })
+                        .collect();
+                    (label(c.name()), y)
+                })
+                .collect()
+        };
+        let limit_of: Vec<Option<f64>> = controllers
+            .iter()
+            .map(|c| {
+                limits
+                    .iter()
+                    .find(|l| &l.road == road && l.controller == c.name())
+                    .and_then(|l| l.speed_kmh)
+            })
+            .collect();
+        let ap = plots::absorbed_power_figure(
+            road,
+            &speeds,
+            &per_controller(&|r| r.absorbed_power_w),
+            &limit_of,
+        );
+        let file = format!("{road}_absorbed_power.svg");
+        let p = dir.join(&file);
+        save(file, plots::render_svg(&ap).map_err(plot_err(&p))?)?;
+        let stops = plots::stop_contact_figure(
+            road,
+            &speeds,
+            &per_controller(&|r| r.stop_contact_fraction),
+        );
+        let file = format!("{road}_stop_contact.svg");
+        let p = dir.join(&file);
+        save(file, plots::render_svg(&stops).map_err(plot_err(&p))?)?;
         if figs.len() >= 4 {
+            // The report's four panels, then the ride limit beside the contact.
+            let mut panel = figs[..4].to_vec();
+            panel.push(ap);
+            panel.push(stops);
             let p = dir.join(format!("{road}_panel.svg"));
-            let svg = plots::panel_svg(&figs[..4], 2).map_err(plot_err(&p))?;
+            let svg = plots::panel_svg(&panel, 2).map_err(plot_err(&p))?;
             save(format!("{road}_panel.svg"), svg)?;
         }
     }

@@ -278,6 +278,15 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
         let rec = trace.push_step(t_end);
         rec.outputs.copy_from_slice(&y_true);
         *rec.body_accel_mps2 = accel;
+        // The floor at the driver (decision 8): z̈ − x θ̈ + y φ̈ (the quarter car has no
+        // pitch or roll, so there it is the sprung mass's acceleration).
+        *rec.driver_accel_mps2 = crate::metrics::point_vertical_accel_mps2(
+            accel,
+            p.quantity(Quantity::PitchAccel).unwrap_or(0.0),
+            p.quantity(Quantity::RollAccel).unwrap_or(0.0),
+            e.metrics.driver_x_m,
+            e.metrics.driver_y_m,
+        );
         *rec.pitch_rad = p.quantity(Quantity::Pitch).unwrap_or(0.0);
         *rec.roll_rad = p.quantity(Quantity::Roll).unwrap_or(0.0);
         *rec.heave_m = p.quantity(Quantity::Heave).unwrap_or(0.0);
@@ -293,6 +302,7 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
             rec.stroke_m[c] = p.stroke_m(c).unwrap_or(0.0);
             rec.tire_force_n[c] = p.tire_force_n(c).unwrap_or(0.0);
             rec.road_m[c] = z_end[c];
+            rec.stop_force_n[c] = p.quantity(Quantity::StopForce(c)).unwrap_or(0.0);
             rec.current_a[c] = elements.get(c).map_or(0.0, MrElement::current_a);
         }
     }

@@ -2,7 +2,7 @@
 //! JSON and read back (for `--resume` and `ridectl merge`).
 
 use crate::error::SimError;
-use crate::metrics::{RunMetrics, normalised};
+use crate::metrics::{CornerContact, RunMetrics, normalised};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -62,16 +62,35 @@ pub struct SummaryRow {
     pub rms_dynamic_tire_load_ratio: f64,
     /// Peak |dynamic tire load| / static load.
     pub peak_dynamic_tire_load_ratio: f64,
-    /// ISO 2631-1 Wk-weighted RMS body acceleration a_w, m/s².
+    /// ISO 2631-1 Wk-weighted RMS vertical acceleration a_w at the driver's floor point
+    /// (`[metrics]`), m/s².
     pub iso_aw_mps2: f64,
-    /// ISO 2631-1 vibration dose value, m/s^1.75.
+    /// ISO 2631-1 vibration dose value at the driver, m/s^1.75.
     pub vdv_mps175: f64,
-    /// Vertical absorbed power at the CG, W (6 W criterion).
+    /// Vertical absorbed power at the driver, W (6 W criterion).
     pub absorbed_power_w: f64,
+    /// Vertical absorbed power at the CG, W.
+    pub absorbed_power_cg_w: f64,
+    /// ISO 2631-1 a_w at the CG, m/s².
+    pub iso_aw_cg_mps2: f64,
+    /// ISO 2631-1 VDV at the CG, m/s^1.75.
+    pub vdv_cg_mps175: f64,
+    /// Peak |vertical acceleration| at the driver, m/s² (NRMM obstacle limit 2.5 g).
+    pub peak_driver_accel_mps2: f64,
+    /// Fraction of the run on a bump or rebound stop, the largest over the corners (0 … 1).
+    pub stop_contact_fraction: f64,
+    /// Peak |bump-stop force|, the largest over the corners, N.
+    pub peak_stop_force_n: f64,
+    /// Fraction of the run with the tire lifted off, the largest over the corners (0 … 1).
+    pub lift_off_fraction: f64,
+    /// The contact metrics per corner (FL, FR, RL, RR); JSON only (not in `summary.csv`,
+    /// empty when read back from it).
+    #[serde(default)]
+    pub corners: Vec<CornerContact>,
 }
 
-/// Column order of `summary.csv` (the field order of [`SummaryRow`]).
-pub const CSV_COLUMNS: [&str; 22] = [
+/// Column order of `summary.csv` (the field order of [`SummaryRow`], without `corners`).
+pub const CSV_COLUMNS: [&str; 29] = [
     "road",
     "speed_kmh",
     "controller",
@@ -94,6 +113,13 @@ pub const CSV_COLUMNS: [&str; 22] = [
     "iso_aw_mps2",
     "vdv_mps175",
     "absorbed_power_w",
+    "absorbed_power_cg_w",
+    "iso_aw_cg_mps2",
+    "vdv_cg_mps175",
+    "peak_driver_accel_mps2",
+    "stop_contact_fraction",
+    "peak_stop_force_n",
+    "lift_off_fraction",
 ];
 
 impl SummaryRow {
@@ -137,6 +163,14 @@ impl SummaryRow {
             iso_aw_mps2: m.iso_aw_mps2,
             vdv_mps175: m.vdv_mps175,
             absorbed_power_w: m.absorbed_power_w,
+            absorbed_power_cg_w: m.absorbed_power_cg_w,
+            iso_aw_cg_mps2: m.iso_aw_cg_mps2,
+            vdv_cg_mps175: m.vdv_cg_mps175,
+            peak_driver_accel_mps2: m.peak_driver_accel_mps2,
+            stop_contact_fraction: m.stop_contact_fraction(),
+            peak_stop_force_n: m.peak_stop_force_n(),
+            lift_off_fraction: m.lift_off_fraction(),
+            corners: m.corners.clone(),
         })
     }
 
@@ -169,6 +203,13 @@ impl SummaryRow {
             f(self.iso_aw_mps2),
             f(self.vdv_mps175),
             f(self.absorbed_power_w),
+            f(self.absorbed_power_cg_w),
+            f(self.iso_aw_cg_mps2),
+            f(self.vdv_cg_mps175),
+            f(self.peak_driver_accel_mps2),
+            f(self.stop_contact_fraction),
+            f(self.peak_stop_force_n),
+            f(self.lift_off_fraction),
         ]
     }
 
@@ -259,6 +300,14 @@ pub fn from_csv(text: &str, file: &Path) -> Result<Vec<SummaryRow>, SimError> {
             iso_aw_mps2: f(19)?,
             vdv_mps175: f(20)?,
             absorbed_power_w: f(21)?,
+            absorbed_power_cg_w: f(22)?,
+            iso_aw_cg_mps2: f(23)?,
+            vdv_cg_mps175: f(24)?,
+            peak_driver_accel_mps2: f(25)?,
+            stop_contact_fraction: f(26)?,
+            peak_stop_force_n: f(27)?,
+            lift_off_fraction: f(28)?,
+            corners: Vec::new(),
         });
     }
     Ok(rows)
@@ -292,6 +341,14 @@ mod tests {
             iso_aw_mps2: 0.3,
             vdv_mps175: 1.1,
             absorbed_power_w: 2.0,
+            absorbed_power_cg_w: 1.5,
+            iso_aw_cg_mps2: 0.25,
+            vdv_cg_mps175: 0.9,
+            peak_driver_accel_mps2: 3.5,
+            stop_contact_fraction: 0.0,
+            peak_stop_force_n: 0.0,
+            lift_off_fraction: 0.125,
+            corners: Vec::new(),
         }
     }
 

@@ -130,6 +130,8 @@ pub fn trace_metrics(setup: &Setup, t: &Trace) -> Result<RunMetrics, SimError> {
         stroke_velocity_mps: &t.stroke_velocity_mps,
         n_corners: t.n_corners,
         body_accel_mps2: &t.body_accel_mps2,
+        driver_accel_mps2: &t.driver_accel_mps2,
+        stop_force_n: &t.stop_force_n,
         travel_m: &t.stroke_m,
         tire_force_n: &t.tire_force_n,
         static_wheel_load_n: &t.static_wheel_load_n,

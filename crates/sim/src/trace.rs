@@ -18,6 +18,9 @@ pub struct Trace {
     pub outputs: Vec<f64>,
     /// Body vertical acceleration at the CG, m/s².
     pub body_accel_mps2: Vec<f64>,
+    /// Floor vertical acceleration at the driver's point (`[metrics]`), m/s²: the CG
+    /// acceleration on a quarter car.
+    pub driver_accel_mps2: Vec<f64>,
     /// Body heave from static, m.
     pub heave_m: Vec<f64>,
     /// Pitch, rad.
@@ -36,6 +39,8 @@ pub struct Trace {
     pub tire_force_n: Vec<f64>,
     /// Road height under each tire, m.
     pub road_m: Vec<f64>,
+    /// Bump-/rebound-stop force per corner, N, + up on the body (0 off the stops).
+    pub stop_force_n: Vec<f64>,
     /// MR coil current, A (0 without an MR damper).
     pub current_a: Vec<f64>,
     /// Static wheel load per corner, N.
@@ -49,6 +54,8 @@ pub struct StepMut<'a> {
     pub outputs: &'a mut [f64],
     /// Body acceleration, m/s².
     pub body_accel_mps2: &'a mut f64,
+    /// Driver-point acceleration, m/s².
+    pub driver_accel_mps2: &'a mut f64,
     /// Heave, m.
     pub heave_m: &'a mut f64,
     /// Pitch, rad.
@@ -67,6 +74,8 @@ pub struct StepMut<'a> {
     pub tire_force_n: &'a mut [f64],
     /// Road height, m.
     pub road_m: &'a mut [f64],
+    /// Stop force, N.
+    pub stop_force_n: &'a mut [f64],
     /// Coil current, A.
     pub current_a: &'a mut [f64],
 }
@@ -90,6 +99,7 @@ impl Trace {
             t_s: v(1),
             outputs: v(n_outputs),
             body_accel_mps2: v(1),
+            driver_accel_mps2: v(1),
             heave_m: v(1),
             pitch_rad: v(1),
             roll_rad: v(1),
@@ -99,6 +109,7 @@ impl Trace {
             stroke_m: v(n_corners),
             tire_force_n: v(n_corners),
             road_m: v(n_corners),
+            stop_force_n: v(n_corners),
             current_a: v(n_corners),
             static_wheel_load_n: vec![0.0; n_corners],
         }
@@ -121,6 +132,7 @@ impl Trace {
         self.t_s.push(t_s);
         for v in [
             &mut self.body_accel_mps2,
+            &mut self.driver_accel_mps2,
             &mut self.heave_m,
             &mut self.pitch_rad,
             &mut self.roll_rad,
@@ -140,10 +152,12 @@ impl Trace {
         grow(&mut self.stroke_m, nc);
         grow(&mut self.tire_force_n, nc);
         grow(&mut self.road_m, nc);
+        grow(&mut self.stop_force_n, nc);
         grow(&mut self.current_a, nc);
         StepMut {
             outputs: &mut self.outputs[o..o + m],
             body_accel_mps2: self.body_accel_mps2.last_mut().expect("just pushed"),
+            driver_accel_mps2: self.driver_accel_mps2.last_mut().expect("just pushed"),
             heave_m: self.heave_m.last_mut().expect("just pushed"),
             pitch_rad: self.pitch_rad.last_mut().expect("just pushed"),
             roll_rad: self.roll_rad.last_mut().expect("just pushed"),
@@ -153,6 +167,7 @@ impl Trace {
             stroke_m: &mut self.stroke_m[c..c + nc],
             tire_force_n: &mut self.tire_force_n[c..c + nc],
             road_m: &mut self.road_m[c..c + nc],
+            stop_force_n: &mut self.stop_force_n[c..c + nc],
             current_a: &mut self.current_a[c..c + nc],
         }
     }

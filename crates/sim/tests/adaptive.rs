@@ -40,6 +40,8 @@ fn j_y_after(setup: &Setup, step_at: usize) -> f64 {
         stroke_velocity_mps: &t.stroke_velocity_mps[k * nc..],
         n_corners: nc,
         body_accel_mps2: &t.body_accel_mps2[k..],
+        driver_accel_mps2: &t.driver_accel_mps2[k..],
+        stop_force_n: &t.stop_force_n[k * nc..],
         travel_m: &t.stroke_m[k * nc..],
         tire_force_n: &t.tire_force_n[k * nc..],
         static_wheel_load_n: &t.static_wheel_load_n,

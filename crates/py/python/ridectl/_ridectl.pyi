@@ -401,7 +401,15 @@ def sweep(
     adaptive: bool = False,
 ) -> dict[str, Any]:
     """Run a speed sweep (``ridectl sweep``): the summary as a dict of column -> numpy array
-    (``road`` and ``controller`` as lists of str); with ``out``, write every output file."""
+    (``road`` and ``controller`` as lists of str); with ``out``, write every output file.
+
+    The keys are the ``summary.csv`` columns. Ride metrics at the driver's floor point
+    (``[metrics] driver_x_m`` / ``driver_y_m``, default 0.8 m ahead, 0.5 m left of the CG):
+    ``absorbed_power_w`` (W), ``iso_aw_mps2`` (m/s²), ``vdv_mps175`` (m/s^1.75),
+    ``peak_driver_accel_mps2`` (m/s², NRMM obstacle limit 2.5 g); at the CG:
+    ``absorbed_power_cg_w``, ``iso_aw_cg_mps2``, ``vdv_cg_mps175``. Contact, the largest over
+    the corners: ``stop_contact_fraction`` and ``lift_off_fraction`` (0 … 1),
+    ``peak_stop_force_n`` (N)."""
     ...
 
 def reproduce(

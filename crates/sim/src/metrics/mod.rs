@@ -9,7 +9,8 @@
 //!   one-number metrics a_w, VDV and absorbed power.
 //! - [`run`]: every metric of one 150 m run (report eqs 27–32 and the ride metrics beside them)
 //!   and the closed-/open-loop normalisation.
-//! - [`ride_limit`]: the speed at which absorbed power reaches 6 W over a speed sweep.
+//! - [`ride_limit`]: the speed at which absorbed power reaches 6 W over a speed sweep, and
+//!   the speed at which the driver's peak vertical acceleration reaches 2.5 g.
 //!
 //! Everything validates its input and returns [`MetricsError`] instead of panicking; the
 //! sample-by-sample filter calls ([`SosFilter::process`]) do not validate, because they sit in
@@ -21,10 +22,13 @@ pub mod run;
 pub mod weighting;
 
 pub use butterworth::{Sos, SosFilter};
-pub use ride_limit::{ABSORBED_POWER_LIMIT_W, RideLimit, ride_limited_speed};
+pub use ride_limit::{
+    ABSORBED_POWER_LIMIT_W, OBSTACLE_ACCEL_LIMIT_MPS2, RideLimit, obstacle_limited_speed,
+    ride_limited_speed,
+};
 pub use run::{
-    Normalised, OBJECTIVE_LPF_CUTOFF_HZ, OBJECTIVE_LPF_ORDER, REPORT_Q1_DIAG, RunMetrics,
-    RunSignals, normalised, run_metrics,
+    CornerContact, Normalised, OBJECTIVE_LPF_CUTOFF_HZ, OBJECTIVE_LPF_ORDER, REPORT_Q1_DIAG,
+    RunMetrics, RunSignals, normalised, point_vertical_accel_mps2, run_metrics,
 };
 pub use weighting::{
     Cascade, FT_PER_M, STANDARD_GRAVITY_MPS2, absorbed_power_vertical, absorbed_power_w,

@@ -8,6 +8,10 @@ use super::{MetricsError, check_finite};
 /// tolerates for a sustained run, hence the usual `limit_w`.
 pub const ABSORBED_POWER_LIMIT_W: f64 = 6.0;
 
+/// The NRMM obstacle limit: 2.5 g peak vertical acceleration at the driver, m/s²
+/// (`vehicle.md` §5.2; g = 9.80665 m/s²).
+pub const OBSTACLE_ACCEL_LIMIT_MPS2: f64 = 2.5 * 9.806_65;
+
 /// Where a swept absorbed-power curve reaches the limit.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum RideLimit {
@@ -52,6 +56,44 @@ pub fn ride_limited_speed(
     absorbed_power_w: &[f64],
     limit_w: f64,
 ) -> Result<RideLimit, MetricsError> {
+    first_crossing(
+        speeds_kmh,
+        absorbed_power_w,
+        limit_w,
+        "absorbed_power_w",
+        "limit_w",
+    )
+}
+
+/// The obstacle-limited speed, km/h: the first speed at which the peak driver vertical
+/// acceleration `peak_accel_mps2` (one value per speed, m/s²) reaches `limit_mps2`
+/// (normally [`OBSTACLE_ACCEL_LIMIT_MPS2`], 2.5 g), interpolated like
+/// [`ride_limited_speed`].
+///
+/// # Errors
+/// As [`ride_limited_speed`], naming `peak_accel_mps2` and `limit_mps2`.
+pub fn obstacle_limited_speed(
+    speeds_kmh: &[f64],
+    peak_accel_mps2: &[f64],
+    limit_mps2: f64,
+) -> Result<RideLimit, MetricsError> {
+    first_crossing(
+        speeds_kmh,
+        peak_accel_mps2,
+        limit_mps2,
+        "peak_accel_mps2",
+        "limit_mps2",
+    )
+}
+
+/// The first linearly interpolated crossing of `limit` by `values` over ascending speeds.
+fn first_crossing(
+    speeds_kmh: &[f64],
+    absorbed_power_w: &[f64],
+    limit_w: f64,
+    signal: &'static str,
+    limit_name: &'static str,
+) -> Result<RideLimit, MetricsError> {
     if speeds_kmh.is_empty() {
         return Err(MetricsError::Empty {
             signal: "speeds_kmh",
@@ -59,20 +101,20 @@ pub fn ride_limited_speed(
     }
     if absorbed_power_w.len() != speeds_kmh.len() {
         return Err(MetricsError::LengthMismatch {
-            signal: "absorbed_power_w",
+            signal,
             expected: speeds_kmh.len(),
             found: absorbed_power_w.len(),
         });
     }
     if !(limit_w.is_finite() && limit_w > 0.0) {
         return Err(MetricsError::InvalidParameter {
-            name: "limit_w",
+            name: limit_name,
             value: limit_w,
             reason: "must be finite and > 0",
         });
     }
     check_finite("speeds_kmh", speeds_kmh, 1)?;
-    check_finite("absorbed_power_w", absorbed_power_w, 1)?;
+    check_finite(signal, absorbed_power_w, 1)?;
     if speeds_kmh[0] < 0.0 {
         return Err(MetricsError::InvalidElement {
             name: "speeds_kmh",
@@ -156,6 +198,35 @@ mod tests {
             ride_limited_speed(&[40.0], &[2.0], 6.0).unwrap(),
             RideLimit::Below
         );
+    }
+
+    #[test]
+    fn obstacle_limited_speed_by_hand() {
+        // Peaks 10, 18, 22, 30, 26 m/s²: 2.5 g = 24.516625 m/s² is first crossed between
+        // 30 km/h (22) and 40 km/h (30): 30 + (24.516625 − 22) / 8 · 10 = 33.14578125 km/h.
+        let peaks = [10.0, 18.0, 22.0, 30.0, 26.0];
+        let r = obstacle_limited_speed(&SPEEDS, &peaks, OBSTACLE_ACCEL_LIMIT_MPS2).unwrap();
+        let RideLimit::At(v) = r else { panic!("{r:?}") };
+        assert!((v - 33.145_781_25).abs() < 1e-12, "{v}");
+        assert!((OBSTACLE_ACCEL_LIMIT_MPS2 - 24.516_625).abs() < 1e-12);
+        assert_eq!(
+            obstacle_limited_speed(&SPEEDS, &[1.0; 5], OBSTACLE_ACCEL_LIMIT_MPS2).unwrap(),
+            RideLimit::Below
+        );
+        assert!(matches!(
+            obstacle_limited_speed(&SPEEDS, &[1.0; 4], OBSTACLE_ACCEL_LIMIT_MPS2),
+            Err(MetricsError::LengthMismatch {
+                signal: "peak_accel_mps2",
+                ..
+            })
+        ));
+        assert!(matches!(
+            obstacle_limited_speed(&SPEEDS, &[1.0; 5], 0.0),
+            Err(MetricsError::InvalidParameter {
+                name: "limit_mps2",
+                ..
+            })
+        ));
     }
 
     #[test]

@@ -46,9 +46,15 @@ pub struct RunSignals<'a> {
     pub stroke_velocity_mps: &'a [f64],
     /// Number of corners (actuators) nc.
     pub n_corners: usize,
-    /// N vertical acceleration of the sprung mass at the CG, m/s² (SI, not g). Also drives
-    /// a_w, VDV and absorbed power, for want of a seat model (`vehicle.md` §5.2, tag \[A\]).
+    /// N vertical acceleration of the sprung mass at the CG, m/s² (SI, not g): the RMS and
+    /// peak body acceleration and the `_cg` ride metrics beside the driver's.
     pub body_accel_mps2: &'a [f64],
+    /// N vertical floor acceleration at the driver's point, m/s² ([`point_vertical_accel_mps2`];
+    /// the CG acceleration on a quarter car). Drives a_w, VDV, absorbed power and the 2.5 g
+    /// peak, for want of a seat model (`vehicle.md` §5.2, tag \[A\]; README decision 8).
+    pub driver_accel_mps2: &'a [f64],
+    /// N × `n_corners` bump-/rebound-stop force per corner, N (0 off the stops).
+    pub stop_force_n: &'a [f64],
     /// N × `n_corners` suspension stroke (deflection from static), m.
     pub travel_m: &'a [f64],
     /// N × `n_corners` dynamic tire force (deviation from the static load), N.
@@ -87,12 +93,78 @@ pub struct RunMetrics {
     /// max |dynamic tire force / static wheel load| over corners and time; ≥ 1 means a wheel
     /// lifted off (if the excursion was negative).
     pub peak_dynamic_tire_load_ratio: f64,
-    /// ISO 2631-1 Wk-weighted RMS of the CG vertical acceleration, m/s².
+    /// ISO 2631-1 Wk-weighted RMS of the driver-point vertical acceleration, m/s².
     pub iso_aw_mps2: f64,
-    /// Vibration dose value of the Wk-weighted CG vertical acceleration, m/s^1.75.
+    /// Vibration dose value of the Wk-weighted driver-point acceleration, m/s^1.75.
     pub vdv_mps175: f64,
-    /// Vertical absorbed power of the CG vertical acceleration, W (6 W ride limit).
+    /// Vertical absorbed power of the driver-point acceleration, W (6 W ride limit).
     pub absorbed_power_w: f64,
+    /// max |driver-point vertical acceleration|, m/s²: the NRMM obstacle criterion compares
+    /// it with 2.5 g ([`super::OBSTACLE_ACCEL_LIMIT_MPS2`]).
+    pub peak_driver_accel_mps2: f64,
+    /// [`Self::iso_aw_mps2`] of the CG acceleration, m/s².
+    pub iso_aw_cg_mps2: f64,
+    /// [`Self::vdv_mps175`] of the CG acceleration, m/s^1.75.
+    pub vdv_cg_mps175: f64,
+    /// [`Self::absorbed_power_w`] of the CG acceleration, W.
+    pub absorbed_power_cg_w: f64,
+    /// Contact metrics per corner (0 = FL, 1 = FR, 2 = RL, 3 = RR).
+    pub corners: Vec<CornerContact>,
+}
+
+/// Bump-stop and tire contact of one corner over a run.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+pub struct CornerContact {
+    /// Fraction of the samples with the suspension on a bump or rebound stop (stop force ≠ 0),
+    /// 0 … 1.
+    pub stop_contact_fraction: f64,
+    /// max |stop force| over the run, N.
+    pub peak_stop_force_n: f64,
+    /// Fraction of the samples with the tire lifted off (dynamic tire force at its bound
+    /// −static load: zero contact force), 0 … 1.
+    pub lift_off_fraction: f64,
+}
+
+impl RunMetrics {
+    /// The largest stop-contact fraction over the corners.
+    #[must_use]
+    pub fn stop_contact_fraction(&self) -> f64 {
+        self.corners
+            .iter()
+            .map(|c| c.stop_contact_fraction)
+            .fold(0.0, f64::max)
+    }
+    /// The largest stop force over the corners, N.
+    #[must_use]
+    pub fn peak_stop_force_n(&self) -> f64 {
+        self.corners
+            .iter()
+            .map(|c| c.peak_stop_force_n)
+            .fold(0.0, f64::max)
+    }
+    /// The largest lift-off fraction over the corners.
+    #[must_use]
+    pub fn lift_off_fraction(&self) -> f64 {
+        self.corners
+            .iter()
+            .map(|c| c.lift_off_fraction)
+            .fold(0.0, f64::max)
+    }
+}
+
+/// Vertical acceleration (m/s², + up) of the body point `x_m` ahead of and `y_m` left of the
+/// CG for small angles: `z̈ − x·θ̈ + y·φ̈`, with θ + nose down and φ + left side up (the full
+/// car's body point `z − x θ + y φ`, `vehicle_dyn::FullCar`).
+#[inline]
+#[must_use]
+pub fn point_vertical_accel_mps2(
+    heave_accel_mps2: f64,
+    pitch_accel_radps2: f64,
+    roll_accel_radps2: f64,
+    x_m: f64,
+    y_m: f64,
+) -> f64 {
+    heave_accel_mps2 - x_m * pitch_accel_radps2 + y_m * roll_accel_radps2
 }
 
 /// A closed-loop run measured against the open-loop (passive) run at the same speed and road.
@@ -156,7 +228,9 @@ pub fn run_metrics(s: &RunSignals<'_>) -> Result<RunMetrics, MetricsError> {
             signal: "body_accel_mps2",
         });
     }
-    let shaped: [(&'static str, &[f64], usize, usize); 7] = [
+    let shaped: [(&'static str, &[f64], usize, usize); 9] = [
+        ("driver_accel_mps2", s.driver_accel_mps2, n, 1),
+        ("stop_force_n", s.stop_force_n, n, nc),
         ("outputs", s.outputs, n, m),
         ("q1_diag", s.q1_diag, 1, m),
         ("forces_n", s.forces_n, n, nc),
@@ -198,6 +272,8 @@ pub fn run_metrics(s: &RunSignals<'_>) -> Result<RunMetrics, MetricsError> {
     let (mut sum_x2, mut peak_x) = (0.0_f64, 0.0_f64);
     let (mut sum_r2, mut peak_r) = (0.0_f64, 0.0_f64);
     let mut peak_f = 0.0_f64;
+    let mut corners = vec![CornerContact::default(); nc];
+    let (mut on_stop, mut lifted) = (vec![0_usize; nc], vec![0_usize; nc]);
     for k in 0..n {
         let y = &s.outputs[k * m..(k + 1) * m];
         let yqy: f64 = y.iter().zip(s.q1_diag).map(|(y, q)| q * y * y).sum();
@@ -215,6 +291,11 @@ pub fn run_metrics(s: &RunSignals<'_>) -> Result<RunMetrics, MetricsError> {
             let r = s.tire_force_n[j] / s.static_wheel_load_n[i];
             sum_r2 += r * r;
             peak_r = peak_r.max(r.abs());
+            let f_stop = s.stop_force_n[j];
+            on_stop[i] += usize::from(f_stop != 0.0);
+            corners[i].peak_stop_force_n = corners[i].peak_stop_force_n.max(f_stop.abs());
+            // The tire law clamps the dynamic force at exactly −static load when it lifts.
+            lifted[i] += usize::from(s.tire_force_n[j] <= -s.static_wheel_load_n[i]);
         }
         sum_jy += lpf_y.process(yqy);
         sum_jf += lpf_f.process(f2);
@@ -223,10 +304,20 @@ pub fn run_metrics(s: &RunSignals<'_>) -> Result<RunMetrics, MetricsError> {
         sum_a2 += a * a;
         peak_a = peak_a.max(a.abs());
     }
-    let (iso_aw_mps2, vdv_mps175) = wk_metrics(s.body_accel_mps2, fs, "body_accel_mps2")?;
-    let absorbed_power_w = absorbed_power(s.body_accel_mps2, fs, "body_accel_mps2")?;
+    let (iso_aw_cg_mps2, vdv_cg_mps175) = wk_metrics(s.body_accel_mps2, fs, "body_accel_mps2")?;
+    let absorbed_power_cg_w = absorbed_power(s.body_accel_mps2, fs, "body_accel_mps2")?;
+    let (iso_aw_mps2, vdv_mps175) = wk_metrics(s.driver_accel_mps2, fs, "driver_accel_mps2")?;
+    let absorbed_power_w = absorbed_power(s.driver_accel_mps2, fs, "driver_accel_mps2")?;
+    let peak_driver_accel_mps2 = s
+        .driver_accel_mps2
+        .iter()
+        .fold(0.0_f64, |p, a| p.max(a.abs()));
 
     let nf = n as f64;
+    for ((c, &st), &lo) in corners.iter_mut().zip(&on_stop).zip(&lifted) {
+        c.stop_contact_fraction = st as f64 / nf;
+        c.lift_off_fraction = lo as f64 / nf;
+    }
     let ncf = (n * nc) as f64;
     let (j_y, j_f, j_p) = (sum_jy / nf, sum_jf / nf, sum_jp / nf);
     Ok(RunMetrics {
@@ -246,6 +337,11 @@ pub fn run_metrics(s: &RunSignals<'_>) -> Result<RunMetrics, MetricsError> {
         iso_aw_mps2,
         vdv_mps175,
         absorbed_power_w,
+        peak_driver_accel_mps2,
+        iso_aw_cg_mps2,
+        vdv_cg_mps175,
+        absorbed_power_cg_w,
+        corners,
     })
 }
 
@@ -301,6 +397,9 @@ mod tests {
         stroke: Vec<f64>,
         nc: usize,
         body: Vec<f64>,
+        /// Empty: the driver signal is `body`.
+        driver: Vec<f64>,
+        stop: Vec<f64>,
         travel: Vec<f64>,
         tire: Vec<f64>,
         static_load: Vec<f64>,
@@ -317,6 +416,8 @@ mod tests {
                 stroke: vec![0.0; n * nc],
                 nc,
                 body: vec![0.0; n],
+                driver: Vec::new(),
+                stop: vec![0.0; n * nc],
                 travel: vec![0.0; n * nc],
                 tire: vec![0.0; n * nc],
                 static_load: vec![1.0; nc],
@@ -333,6 +434,12 @@ mod tests {
                 stroke_velocity_mps: &self.stroke,
                 n_corners: self.nc,
                 body_accel_mps2: &self.body,
+                driver_accel_mps2: if self.driver.is_empty() {
+                    &self.body
+                } else {
+                    &self.driver
+                },
+                stop_force_n: &self.stop,
                 travel_m: &self.travel,
                 tire_force_n: &self.tire,
                 static_wheel_load_n: &self.static_load,
@@ -482,6 +589,72 @@ mod tests {
     }
 
     #[test]
+    fn driver_point_of_a_pure_pitch_motion_is_minus_x_theta_ddot() {
+        // θ = A sin ωt with no heave or roll: θ̈ = −A ω² sin ωt, so a_z = −x θ̈ = x A ω² sin ωt
+        // (nose down pitches a point ahead of the CG down first, then up).
+        let (a, w, x, y) = (0.02, 2.0 * PI * 1.5, 0.8, 0.5);
+        let n = 400;
+        let mut fx = Fixture::zeros(n, 1, 1);
+        fx.driver = (0..n)
+            .map(|k| {
+                let t = k as f64 * fx.dt;
+                let theta_ddot = -a * w * w * (w * t).sin();
+                point_vertical_accel_mps2(0.0, theta_ddot, 0.0, x, y)
+            })
+            .collect();
+        for (k, &az) in fx.driver.iter().enumerate() {
+            let t = k as f64 * fx.dt;
+            let hand = x * a * w * w * (w * t).sin();
+            assert!(
+                (az - hand).abs() <= 1e-12 * (1.0 + hand.abs()),
+                "{k}: {az} {hand}"
+            );
+        }
+        // Roll and heave add with their signs: a point on the left rises with φ̈ > 0.
+        assert_eq!(
+            point_vertical_accel_mps2(1.0, 2.0, 3.0, 0.8, 0.5),
+            1.0 - 1.6 + 1.5
+        );
+        assert_eq!(point_vertical_accel_mps2(1.0, 2.0, 3.0, 0.0, 0.0), 1.0);
+        // The ride metrics follow the driver signal, the `_cg` ones the CG (here at rest).
+        let r = fx.metrics();
+        assert_eq!(r.absorbed_power_cg_w, 0.0);
+        assert_eq!(r.iso_aw_cg_mps2, 0.0);
+        assert_eq!(r.peak_body_accel_mps2, 0.0);
+        assert_eq!(
+            r.absorbed_power_w,
+            absorbed_power_w(&fx.driver, 100.0).unwrap()
+        );
+        assert_eq!(r.iso_aw_mps2, weighted_rms(&fx.driver, 100.0).unwrap());
+        assert_eq!(r.vdv_mps175, vdv(&fx.driver, 100.0).unwrap());
+        let peak = fx.driver.iter().fold(0.0_f64, |p, v| p.max(v.abs()));
+        assert_eq!(r.peak_driver_accel_mps2, peak);
+        assert!(r.absorbed_power_w > 0.0 && (peak - x * a * w * w).abs() < 0.01 * peak);
+    }
+
+    #[test]
+    fn contact_fractions_and_stop_force_by_hand() {
+        let mut fx = Fixture::zeros(4, 1, 2);
+        fx.static_load = vec![2000.0, 4000.0];
+        // Corner 0 on a stop at 2 of 4 samples, corner 1 at 1.
+        fx.stop = vec![0.0, 0.0, 1500.0, 0.0, -300.0, 0.0, 0.0, 2500.0];
+        // Corner 1 lifted off (force at −4000 N) at samples 1 and 3; −1999 N is still contact.
+        fx.tire = vec![0.0, 0.0, -1999.0, -4000.0, 0.0, 0.0, 0.0, -4000.0];
+        let r = fx.metrics();
+        let c = &r.corners;
+        assert_eq!(c.len(), 2);
+        assert_eq!(c[0].stop_contact_fraction, 0.5);
+        assert_eq!(c[1].stop_contact_fraction, 0.25);
+        assert_eq!(c[0].peak_stop_force_n, 1500.0);
+        assert_eq!(c[1].peak_stop_force_n, 2500.0);
+        assert_eq!(c[0].lift_off_fraction, 0.0);
+        assert_eq!(c[1].lift_off_fraction, 0.5);
+        assert_eq!(r.stop_contact_fraction(), 0.5);
+        assert_eq!(r.peak_stop_force_n(), 2500.0);
+        assert_eq!(r.lift_off_fraction(), 0.5);
+    }
+
+    #[test]
     fn bad_shapes_and_values_name_the_field() {
         let good = Fixture::zeros(10, 3, 2);
         let err = |f: &dyn Fn(&mut Fixture)| {
@@ -510,6 +683,8 @@ mod tests {
             ("travel_m", |fx| fx.travel.clear()),
             ("tire_force_n", |fx| fx.tire.push(0.0)),
             ("static_wheel_load_n", |fx| fx.static_load.push(1.0)),
+            ("driver_accel_mps2", |fx| fx.driver = vec![0.0; 9]),
+            ("stop_force_n", |fx| fx.stop.push(0.0)),
         ] {
             assert!(
                 matches!(err(&f), MetricsError::LengthMismatch { signal, .. } if signal == name),

@@ -25,7 +25,7 @@ pub mod speed;
 pub mod style;
 pub mod time;
 
-pub use speed::{Metric, metric_vs_speed};
+pub use speed::{Metric, absorbed_power_figure, metric_vs_speed, stop_contact_figure};
 pub use time::{Response, time_history};
 
 use plotters::coord::Shift;
@@ -146,6 +146,10 @@ pub struct Figure {
     /// Optional horizontal dashed line at a y value, with its legend text,
     /// e.g. `(1.0, "open loop")` on a normalised-response plot.
     pub reference_line: Option<(f64, String)>,
+    /// Vertical dotted lines `(series index, x)` in that series' colour, e.g. each
+    /// controller's ride-limited speed; a mark outside the x range or of no series is
+    /// not drawn.
+    pub marks: Vec<(usize, f64)>,
     /// Logarithmic y axis (non-positive values are skipped as gaps).
     pub log_y: bool,
     /// Size in pixels (width, height); default 800×500.
@@ -160,6 +164,7 @@ impl Default for Figure {
             y_label: String::new(),
             series: Vec::new(),
             reference_line: None,
+            marks: Vec::new(),
             log_y: false,
             size_px: style::DEFAULT_SIZE_PX,
         }
@@ -721,6 +726,22 @@ where
                     + Rectangle::new(d0, style::fill_of(color))
                     + Rectangle::new(d1, style::fill_of(color))
             });
+    }
+
+    let (y_lo, y_hi) = p.y_range;
+    for &(k, x) in &fig.marks {
+        let Some(st) = p.styles.get(k) else { continue };
+        if !(x.is_finite() && x >= p.x_range.0 && x <= p.x_range.1) {
+            continue;
+        }
+        chart
+            .draw_series(DashedLineSeries::new(
+                [(x, y_lo), (x, y_hi)],
+                style::DASH_GAP_PX,
+                style::DASH_GAP_PX,
+                style::line_of(st.color),
+            ))
+            .map_err(drawing)?;
     }
 
     for (k, s) in fig.series.iter().enumerate() {

@@ -73,6 +73,47 @@ impl Metric {
     }
 }
 
+/// Absorbed power at the driver against speed (the programme's ride-limit figure): one
+/// series per controller, the 6 W limit as the dashed reference line and each controller's
+/// ride-limited speed (`limits_kmh`, one per series, `None` outside the sweep) as a dotted
+/// vertical line in its colour.
+pub fn absorbed_power_figure(
+    road: &str,
+    speeds_kmh: &[f64],
+    series: &[(String, Vec<f64>)],
+    limits_kmh: &[Option<f64>],
+) -> Figure {
+    let mut fig = metric_vs_speed(
+        &format!("Ride limit on {road} road profile: absorbed power at the driver"),
+        "vertical absorbed power at the driver (W)",
+        speeds_kmh,
+        series,
+        Some((crate::metrics::ABSORBED_POWER_LIMIT_W, "6 W ride limit")),
+    );
+    fig.marks = limits_kmh
+        .iter()
+        .enumerate()
+        .filter_map(|(k, v)| v.map(|v| (k, v)))
+        .collect();
+    fig
+}
+
+/// Fraction of each run spent on a bump or rebound stop (the largest over the corners)
+/// against speed, one series per controller.
+pub fn stop_contact_figure(
+    road: &str,
+    speeds_kmh: &[f64],
+    series: &[(String, Vec<f64>)],
+) -> Figure {
+    metric_vs_speed(
+        &format!("Bump-stop contact on {road} road profile"),
+        "time on a bump/rebound stop, worst corner (fraction)",
+        speeds_kmh,
+        series,
+        None,
+    )
+}
+
 /// The report's caption of figs. 7, 9 and 11: "Effect of GPC algorithms on
 /// `road` road profile".
 pub fn algorithms_caption(road: &str) -> String {
@@ -116,6 +157,29 @@ mod tests {
     use super::super::test_util::*;
     use super::super::{PlotError, panel_svg, render_svg};
     use super::*;
+
+    #[test]
+    fn absorbed_power_figure_marks_the_limits() {
+        let v = speeds();
+        let series = vec![
+            ("open loop".to_string(), v.iter().map(|s| s / 8.0).collect()),
+            (
+                "GPC with preview".to_string(),
+                v.iter().map(|s| s / 12.0).collect(),
+            ),
+        ];
+        let fig = absorbed_power_figure("Sine", &v, &series, &[Some(48.0), Some(72.0)]);
+        assert_eq!(fig.marks, [(0, 48.0), (1, 72.0)]);
+        assert_eq!(fig.reference_line.as_ref().map(|r| r.0), Some(6.0));
+        let svg = render_svg(&fig).unwrap();
+        assert_well_formed(&svg);
+        assert!(texts(&svg).iter().any(|t| t.contains("6 W ride limit")));
+        let none = absorbed_power_figure("Sine", &v, &series, &[None, None]);
+        assert!(none.marks.is_empty());
+        // A mark draws one more line than the unmarked figure.
+        let lines = |s: &str| tags(s, "polyline").len() + tags(s, "line").len();
+        assert!(lines(&svg) > lines(&render_svg(&none).unwrap()));
+    }
 
     fn speeds() -> Vec<f64> {
         (0..=8).map(|i| f64::from(i) * 10.0).collect()
