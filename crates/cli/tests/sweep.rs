@@ -156,6 +156,33 @@ fn short_sweep_makes_physical_sense_and_writes_every_output() {
     assert_eq!(json["format"], "ridectl.summary");
     assert_eq!(json["rows"].as_array().unwrap().len(), 18);
     assert_eq!(json["ride_limited_speed"].as_array().unwrap().len(), 6);
+    // Issue 18: the 6 W limit at the driver and at the CG, the 2.5 g obstacle limit, the
+    // contact metrics per corner and their plots.
+    let limit = &json["ride_limited_speed"][0];
+    for k in ["speed_kmh", "status", "cg_speed_kmh", "cg_status"] {
+        assert!(
+            limit.get(k).is_some(),
+            "ride_limited_speed lacks {k}: {limit}"
+        );
+    }
+    assert_eq!(json["obstacle_limited_speed"].as_array().unwrap().len(), 6);
+    let row = &json["rows"][0];
+    assert_eq!(row["corners"].as_array().unwrap().len(), 4);
+    for k in [
+        "absorbed_power_cg_w",
+        "peak_driver_accel_mps2",
+        "stop_contact_fraction",
+        "peak_stop_force_n",
+        "lift_off_fraction",
+    ] {
+        assert!(row[k].is_number(), "row lacks {k}: {row}");
+    }
+    for f in [
+        "plots/sine_absorbed_power.svg",
+        "plots/curb_stop_contact.svg",
+    ] {
+        assert!(all.contains_key(f), "missing {f}");
+    }
 }
 
 #[test]
