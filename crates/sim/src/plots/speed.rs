@@ -76,7 +76,7 @@ impl Metric {
 /// Absorbed power at the driver against speed (the programme's ride-limit figure): one
 /// series per controller, the 6 W limit as the dashed reference line and each controller's
 /// ride-limited speed (`limits_kmh`, one per series, `None` outside the sweep) as a dotted
-/// vertical line in its colour.
+/// vertical line in its colour; logarithmic y axis.
 pub fn absorbed_power_figure(
     road: &str,
     speeds_kmh: &[f64],
@@ -90,6 +90,9 @@ pub fn absorbed_power_figure(
         series,
         Some((crate::metrics::ABSORBED_POWER_LIMIT_W, "6 W ride limit")),
     );
+    // Absorbed power spans decades over a sweep (mW at walking pace, tens of W on the
+    // stops): a log axis keeps the 6 W line and both ends readable.
+    fig.log_y = true;
     fig.marks = limits_kmh
         .iter()
         .enumerate()
