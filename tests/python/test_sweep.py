@@ -46,6 +46,12 @@ def test_sweep_overrides_and_errors(tmp_path):
     s = ridectl.sweep(speeds_kmh=[50], controllers=["gpc-preview"])
     assert list(s["controller"]) == ["passive", "gpc-preview"]
     assert s["j_y_hat"][0] == 1.0 and s["j_y_hat"][1] < 1.0
+    # Issue 18: ride metrics at the driver with the CG beside, contact per run.
+    for key in ("absorbed_power_cg_w", "iso_aw_cg_mps2", "vdv_cg_mps175", "peak_driver_accel_mps2",
+                "stop_contact_fraction", "peak_stop_force_n", "lift_off_fraction"):
+        assert key in s and s[key].shape == (2,), key
+    assert (s["absorbed_power_w"] != s["absorbed_power_cg_w"]).all()
+    assert ((s["stop_contact_fraction"] >= 0) & (s["stop_contact_fraction"] <= 1)).all()
     with pytest.raises(ridectl.SimulationError, match=r"sweep.speeds_kmh\[0\]"):
         ridectl.sweep(speeds_kmh=[-1.0])
     with pytest.raises(ridectl.SimulationError, match="unknown controller"):

@@ -67,6 +67,8 @@ def test_overrides_and_sensors():
     y = qc.step([1000.0])
     assert y[0] == pytest.approx(2.0 * qc.quantity("heave_accel"), rel=1e-15)
     assert y[1] == qc.quantity("stroke[0]") > 0.0
+    # Within its travel the suspension is off the stops (issue 18).
+    assert qc.quantity("stop_force[0]") == 0.0
 
 
 def test_step_equals_simulate_and_state_round_trip():

@@ -376,6 +376,7 @@ fn parse_quantity(s: &str) -> Option<Quantity> {
         "wheel_load" => Quantity::WheelLoad(index),
         "suspension_force" => Quantity::SuspensionForce(index),
         "element_force" => Quantity::ElementForce(index),
+        "stop_force" => Quantity::StopForce(index),
         "road_height" => Quantity::RoadHeight(index),
         _ => return None,
     })
@@ -384,7 +385,7 @@ fn parse_quantity(s: &str) -> Option<Quantity> {
 const QUANTITY_HELP: &str = "heave, heave_velocity, heave_accel, pitch, pitch_rate, \
     pitch_accel, roll, roll_rate, roll_accel, or per corner i: stroke[i], stroke_velocity[i], \
     wheel_heave[i], wheel_accel[i], tire_force[i], wheel_load[i], suspension_force[i], \
-    element_force[i], road_height[i]";
+    element_force[i], stop_force[i], road_height[i]";
 
 fn quantity_arg(s: &str) -> PyResult<Quantity> {
     parse_quantity(s)
