@@ -932,6 +932,15 @@ pub fn run_with(
         let rec = trace.push_step(t_end);
         rec.outputs.copy_from_slice(&y_true);
         *rec.body_accel_mps2 = accel;
+        // The same driver-point and contact signals as `run::run` records, so the bound is
+        // scored by the same metrics.
+        *rec.driver_accel_mps2 = crate::metrics::point_vertical_accel_mps2(
+            accel,
+            p.quantity(Quantity::PitchAccel).unwrap_or(0.0),
+            p.quantity(Quantity::RollAccel).unwrap_or(0.0),
+            setup.experiment.metrics.driver_x_m,
+            setup.experiment.metrics.driver_y_m,
+        );
         *rec.pitch_rad = p.quantity(Quantity::Pitch).unwrap_or(0.0);
         *rec.roll_rad = p.quantity(Quantity::Roll).unwrap_or(0.0);
         *rec.heave_m = p.quantity(Quantity::Heave).unwrap_or(0.0);
@@ -943,6 +952,7 @@ pub fn run_with(
             rec.stroke_m[c] = p.stroke_m(c).unwrap_or(0.0);
             rec.tire_force_n[c] = p.tire_force_n(c).unwrap_or(0.0);
             rec.road_m[c] = z_end[c];
+            rec.stop_force_n[c] = p.quantity(Quantity::StopForce(c)).unwrap_or(0.0);
         }
     }
     let p = plant.as_plant();

@@ -369,13 +369,17 @@ pub struct ControllerOverride {
 ///   stroke a bump needs;
 /// - 10 blocked moves of 1, 1, 2, 2, 4, 6, 10, 14, 25, 35 samples (40 QP variables for
 ///   four actuators instead of 400): fine resolution now, coarse later, as in MPC practice;
-/// - weights 1, 1, 0.25 on heave (m/s²), pitch and roll (rad/s²) accelerations: the mean
-///   square vertical acceleration over four crew points at x = ±1 m, y = ±0.5 m from the
-///   CG, whose cross terms cancel; absorbed power is a weighted vertical acceleration, so
-///   this is what the 6 W criterion measures, not the report's pitch angle;
-/// - travel bound = the bump-stop clearance (the smaller of compression and rebound travel)
-///   less a 10 mm margin, softened with a penalty large enough to make it exact while it can
-///   be met.
+/// - weights 1, 4, 1 on heave (m/s²), pitch and roll (rad/s²) accelerations: the mean
+///   square vertical acceleration over four floor points at x = ±2 m, y = ±1 m from the
+///   CG (the cab and the rear of the body), whose cross terms cancel; absorbed power is a
+///   weighted vertical acceleration, so this is what the 6 W criterion measures, not the
+///   report's pitch angle. Points at ±1 m, ±0.5 m (weights 1, 1, 0.25) left the driver at
+///   11.9 W at 80 km/h on Sine; 1, 4, 1 gives 3.6 W (`docs/control.md`);
+/// - travel weight 3000 m⁻² and travel bound = the bump-stop clearance (the smaller of
+///   compression and rebound travel) less a 10 mm margin, imposed over the first 0.2 s only
+///   (where the model predicts best) and softened with a penalty that makes it exact while
+///   it can be met; the weight keeps the bound inactive most of the time, so the QP is
+///   solved only where it matters.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RideSection {
@@ -404,10 +408,12 @@ pub struct RideSection {
     pub constrain_travel: bool,
     /// Slack penalty relative to the QP's largest Hessian diagonal (default 100).
     pub slack_penalty: f64,
-    /// Bound the travels at every `constraint_stride`-th sample of the horizon (default 2).
+    /// Bound the travels at every `constraint_stride`-th sample of the horizon (default 4).
     pub constraint_stride: usize,
-    /// Bound the travels over the first `constraint_horizon` samples (default 30 = 0.3 s,
-    /// where the identified model predicts best; ≤ hp).
+    /// Bound the travels over the first `constraint_horizon` samples (default 20 = 0.2 s,
+    /// where the identified model predicts best; ≤ hp). With the stride, 5 samples of 4
+    /// travels: 40 rows, about 1 ms a QP; a 0.3 s window every 2nd sample measured 3.5×
+    /// slower and no better.
     pub constraint_horizon: usize,
     /// Samples of the ride model's identification experiment (default 2000 = 20 s; the
     /// report's 400 samples hold too little of the 1–2 Hz body motion for 1 s predictions).
@@ -420,15 +426,15 @@ impl Default for RideSection {
             hp: 100,
             hd: 100,
             move_blocks: vec![1, 1, 2, 2, 4, 6, 10, 14, 25, 35],
-            q_accel: vec![1.0, 1.0, 0.25],
+            q_accel: vec![1.0, 4.0, 1.0],
             q_travel: 3000.0,
             r1: 1e-8,
             travel_limit_m: None,
             travel_margin_m: 0.01,
             constrain_travel: true,
             slack_penalty: 100.0,
-            constraint_stride: 2,
-            constraint_horizon: 30,
+            constraint_stride: 4,
+            constraint_horizon: 20,
             identification_samples: 2000,
         }
     }

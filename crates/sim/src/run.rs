@@ -332,7 +332,7 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
 
 /// What a constrained law did over a run: how often it needed the QP, how often the QP
 /// failed (the clipped unconstrained move was applied instead), and the output-bound slack.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LawStats {
     /// Steps the constrained law ran (after warm-up).
     pub steps: usize,

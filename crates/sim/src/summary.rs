@@ -87,6 +87,10 @@ pub struct SummaryRow {
     /// empty when read back from it).
     #[serde(default)]
     pub corners: Vec<CornerContact>,
+    /// What a constrained law did over the run (QP solves, fallbacks, output-bound slack);
+    /// JSON only, absent for the other laws.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub law: Option<crate::run::LawStats>,
 }
 
 /// Column order of `summary.csv` (the field order of [`SummaryRow`], without `corners`).
@@ -171,6 +175,7 @@ impl SummaryRow {
             peak_stop_force_n: m.peak_stop_force_n(),
             lift_off_fraction: m.lift_off_fraction(),
             corners: m.corners.clone(),
+            law: None,
         })
     }
 
@@ -308,6 +313,7 @@ pub fn from_csv(text: &str, file: &Path) -> Result<Vec<SummaryRow>, SimError> {
             peak_stop_force_n: f(27)?,
             lift_off_fraction: f(28)?,
             corners: Vec::new(),
+            law: None,
         });
     }
     Ok(rows)
@@ -349,6 +355,7 @@ mod tests {
             peak_stop_force_n: 0.0,
             lift_off_fraction: 0.125,
             corners: Vec::new(),
+            law: None,
         }
     }
 

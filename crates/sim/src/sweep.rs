@@ -165,7 +165,7 @@ pub fn run_group(setup: &Setup, group: &Group, keep_traces: bool) -> Result<Grou
             controller: c,
         };
         let t = run(setup, &spec)?;
-        metrics.push((t.len(), trace_metrics(setup, &t)?));
+        metrics.push((t.len(), trace_metrics(setup, &t)?, t.law));
         if keep_traces {
             traces.push(t);
         }
@@ -174,8 +174,11 @@ pub fn run_group(setup: &Setup, group: &Group, keep_traces: bool) -> Result<Grou
     let rows = controllers
         .iter()
         .zip(&metrics)
-        .map(|(c, (steps, m))| {
-            SummaryRow::new(&group.road, group.speed_kmh, c.name(), *steps, m, &open)
+        .map(|(c, (steps, m, law))| {
+            let mut row =
+                SummaryRow::new(&group.road, group.speed_kmh, c.name(), *steps, m, &open)?;
+            row.law = (law.steps > 0).then_some(*law);
+            Ok::<_, SimError>(row)
         })
         .collect::<Result<Vec<_>, _>>()?;
     Ok(GroupResult {
