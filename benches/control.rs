@@ -8,7 +8,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use gpc_core::ArxModel;
 use gpc_core::control::{
     BilinearGpc, BilinearSettings, BilinearStatus, ConstrainedGpc, ConstrainedStatus,
-    ConstraintSettings, GpcController, GpcGains, GpcSettings, Variant, WarmUp,
+    ConstraintSettings, GpcController, GpcGains, GpcSettings, OutputConstraint, Variant, WarmUp,
 };
 use ridectl_workspace::{gaussian, rng};
 use std::hint::black_box;
@@ -84,6 +84,44 @@ fn bench(c: &mut Criterion) {
         })
         .skip(20)
         .fold(0.0f64, f64::max);
+    // Output bounds (as the ride preset bounds the travels): every output of the report
+    // size model bounded over the horizon, softened; loose bounds take the unconstrained
+    // path, tight ones need the QP with its slacks.
+    let bounded = |max_abs: f64| {
+        let s = GpcSettings::default().output_constraints(
+            (0..3)
+                .map(|output| OutputConstraint { output, max_abs })
+                .collect(),
+        );
+        ConstrainedGpc::new(
+            GpcGains::new(&model, &s).unwrap(),
+            ConstraintSettings::symmetric(4, 1.5e5),
+        )
+        .unwrap()
+    };
+    let mut out_loose = bounded(1e9);
+    c.bench_function("control/step_output_bounds_inactive", |b| {
+        b.iter(|| {
+            k = (k + 1) % 1024;
+            let u = out_loose.step(&sig.y[k], &sig.d[k], &preview, &[]).unwrap()[0];
+            debug_assert_eq!(out_loose.status(), ConstrainedStatus::Unconstrained);
+            black_box(u)
+        });
+    });
+    let mut out_tight = bounded(0.2);
+    let mut solved_out = 0usize;
+    c.bench_function("control/step_output_bounds_active", |b| {
+        b.iter(|| {
+            k = (k + 1) % 1024;
+            let u = out_tight.step(&sig.y[k], &sig.d[k], &preview, &[]).unwrap()[0];
+            if matches!(out_tight.status(), ConstrainedStatus::Solved { .. }) {
+                solved_out += 1;
+            }
+            black_box(u)
+        });
+    });
+    eprintln!("output-bound bench: {solved_out} steps solved the QP (|y| ≤ 0.2)");
+
     let mut tight =
         ConstrainedGpc::new(gains, ConstraintSettings::symmetric(4, 0.2 * typical)).unwrap();
     let mut solved = 0usize;

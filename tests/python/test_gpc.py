@@ -28,10 +28,12 @@ def arx_response(model, hp, u_f, y_p, u_p, d_p, d_f, use_d):
     return np.concatenate(y[p:])
 
 
-def numpy_design(model, variant, hp, hc, hd, q1, r1, hold=False):
+def numpy_design(model, variant, hp, hc, hd, q1, r1, hold=False, future="hold"):
     """Predictor columns by simulating unit vectors, then K = -(TᵀQT + R)⁻¹TᵀQ.
 
-    With ``hold`` the last control move is held to the end of the prediction horizon.
+    With ``hold`` the last control move is held to the end of the prediction horizon. The
+    explicit variant with ``future="hold"`` feeds the last measured d as d(t … t+hp-1):
+    its newest past-d column gains the response to d held over the whole horizon.
     """
     p, m, rc = model.order, model.n_outputs, model.n_controls
     rd = model.n_disturbances if variant != "implicit" else 0
@@ -61,6 +63,12 @@ def numpy_design(model, variant, hp, hc, hd, q1, r1, hold=False):
     a = columns("y_p", p, m)
     b = columns("u_p", p, rc)
     g = columns("d_p", p, rd) if rd else np.zeros((hp * m, 0))
+    if variant == "explicit" and future == "hold":
+        g = g.copy()
+        for c in range(rd):
+            args = {k: v.copy() for k, v in zero.items()}
+            args["d_f"][:, c] = 1.0
+            g[:, (p - 1) * rd + c] += arx_response(model, hp, **args, use_d=True)
     gam = columns("d_f", hd, rd) if rd and hd else np.zeros((hp * m, 0))
     q = np.kron(np.eye(hp), q1)
     r = np.kron(np.eye(hc), r1)
@@ -70,18 +78,19 @@ def numpy_design(model, variant, hp, hc, hd, q1, r1, hold=False):
                 gamma_c=k1 @ g, delta_c=k1 @ gam)
 
 
-@pytest.mark.parametrize("variant, hold", [("implicit", False), ("explicit", False),
-                                           ("preview", False), ("preview", True)])
-def test_gains_equal_numpy_construction(quarter_car_data, variant, hold):
+@pytest.mark.parametrize("variant, hold, future", [
+    ("implicit", False, "hold"), ("explicit", False, "hold"), ("explicit", False, "zero"),
+    ("preview", False, "hold"), ("preview", True, "hold")])
+def test_gains_equal_numpy_construction(quarter_car_data, variant, hold, future):
     u, y, d = quarter_car_data
     model = ridectl.identify(u, y, d, order=4)
     hp, hc, hd = 6, 4, 5
     q1 = np.diag([1.0, 100.0])
     r1 = np.array([[1e-6]])
     ctl = ridectl.Gpc(model, variant, hp=hp, hc=hc, hd=hd, q=[1.0, 100.0], r=1e-6,
-                      beyond_control="hold" if hold else "zero")
+                      beyond_control="hold" if hold else "zero", future_disturbance=future)
     got = ctl.gains()
-    want = numpy_design(model, variant, hp, hc, hd, q1, r1, hold=hold)
+    want = numpy_design(model, variant, hp, hc, hd, q1, r1, hold=hold, future=future)
     for key in ("t", "a", "b"):
         np.testing.assert_allclose(got[key], want[key], rtol=0,
                                    atol=1e-12 * np.abs(want[key]).max())
@@ -226,3 +235,28 @@ def test_bilinear_gpc_on_an_identified_bilinear_model(quarter_car_data):
     frozen.step(y[1])
     frozen.step(y[2])
     assert frozen.status == "frozen"
+
+
+def test_output_bounds_report_slack_and_bad_settings_raise(report_model):
+    model, u, res = report_model
+    y, d = res["y"], res["road_height_m"]
+    loose = ridectl.ConstrainedGpc(model, -1.5e5, 1.5e5, "preview", output_bounds={0: 1e9})
+    free = ridectl.Gpc(model, "preview")
+    # An impossible bound (|y0| <= -1) is met by slack, never by an exception.
+    tight = ridectl.ConstrainedGpc(model, -1.5e5, 1.5e5, "preview", output_bounds={0: -1.0},
+                                   move_blocks=[1, 1, 2, 4], hc=4)
+    preview = np.zeros(model.n_disturbances * 8)
+    for k in range(40):
+        ul = loose.step(y[k], d[k], preview)
+        uf = free.step(y[k], d[k], preview)
+        np.testing.assert_allclose(ul, uf, rtol=1e-9, atol=1e-9)
+        assert loose.output_slack.tolist() == [0.0]
+        ut = tight.step(y[k], d[k], preview)
+        assert np.all(np.isfinite(ut))
+    assert tight.status == "solved" and tight.output_slack[0] >= 1.0 - 1e-6
+    with pytest.raises(ValueError, match="output_constraints"):
+        ridectl.ConstrainedGpc(model, -1.0, 1.0, "preview", output_bounds={99: 1.0})
+    with pytest.raises(ValueError, match="move_blocks"):
+        ridectl.ConstrainedGpc(model, -1.0, 1.0, "preview", move_blocks=[9, 9])
+    with pytest.raises(ValueError, match="future_disturbance"):
+        ridectl.Gpc(model, "explicit", future_disturbance="later")

@@ -11,9 +11,9 @@ use crate::ident::PyArxModel;
 use gpc_core::ControlError;
 use gpc_core::control::{
     BeyondControlHorizon, BilinearGpc, BilinearMethod, BilinearSettings, BilinearStatus,
-    ConstrainedGpc, ConstrainedStatus, ConstraintHandling, ConstraintSettings, GainExport,
-    GpcController, GpcGains, GpcSettings, Passivity, PassivityMode, QpSettings, StepStatus,
-    Variant, WarmUp,
+    ConstrainedGpc, ConstrainedStatus, ConstraintHandling, ConstraintSettings, FutureDisturbance,
+    GainExport, GpcController, GpcGains, GpcSettings, OutputConstraint, Passivity, PassivityMode,
+    QpSettings, SoftConstraints, StepStatus, Variant, WarmUp,
 };
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
@@ -64,6 +64,16 @@ fn beyond_of(s: &str) -> PyResult<BeyondControlHorizon> {
     }
 }
 
+fn future_of(s: &str) -> PyResult<FutureDisturbance> {
+    match convert::option(s).as_str() {
+        "hold" => Ok(FutureDisturbance::Hold),
+        "zero" => Ok(FutureDisturbance::Zero),
+        other => Err(cerr(format!(
+            "future_disturbance must be \"hold\" or \"zero\", got {other:?}"
+        ))),
+    }
+}
+
 fn warm_up_of(s: &str) -> PyResult<WarmUp> {
     match convert::option(s).as_str() {
         "zero-command" => Ok(WarmUp::ZeroCommand),
@@ -84,6 +94,7 @@ fn settings(
     r: Option<&Bound<'_, PyAny>>,
     beyond_control: &str,
     warm_up: &str,
+    future_disturbance: &str,
 ) -> PyResult<GpcSettings> {
     if hp > MAX_HORIZON {
         return Err(cerr(format!(
@@ -94,7 +105,8 @@ fn settings(
         .variant(variant_of(variant)?)
         .horizons(hp, hc, hd)
         .beyond_control(beyond_of(beyond_control)?)
-        .warm_up(warm_up_of(warm_up)?);
+        .warm_up(warm_up_of(warm_up)?)
+        .future_disturbance(future_of(future_disturbance)?);
     if let Some(q) = q {
         s = s.q1(convert::weight(q, "q")?);
     }
@@ -268,6 +280,8 @@ where
 ///         None = the report's diag(50, 10, 1) (three outputs).
 ///     r: per-step command weight R₁ (positive definite), same forms; None = 1e-7·I.
 ///     beyond_control: "zero" (u = 0 beyond hc, the default) or "hold".
+///     future_disturbance: what the explicit variant assumes for the road ahead: "hold"
+///         (the last measured d held over the horizon, the default) or "zero".
 ///     warm_up: "zero-command" (zero until p samples were seen, the default) or
 ///         "zero-history" (act at once, missing history taken as zero).
 ///
@@ -290,7 +304,7 @@ impl PyGpc {
     #[new]
     #[pyo3(signature = (
         model, variant="preview", hp=8, hc=8, hd=8, q=None, r=None, *,
-        beyond_control="zero", warm_up="zero-command"
+        beyond_control="zero", warm_up="zero-command", future_disturbance="hold"
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -303,8 +317,19 @@ impl PyGpc {
         r: Option<&Bound<'_, PyAny>>,
         beyond_control: &str,
         warm_up: &str,
+        future_disturbance: &str,
     ) -> PyResult<Self> {
-        let s = settings(variant, hp, hc, hd, q, r, beyond_control, warm_up)?;
+        let s = settings(
+            variant,
+            hp,
+            hc,
+            hd,
+            q,
+            r,
+            beyond_control,
+            warm_up,
+            future_disturbance,
+        )?;
         let gains = design(model, &s, q.is_some())?;
         let ctl = GpcController::new(gains.clone());
         let (m, rc, rd, hd) = (
@@ -526,7 +551,7 @@ impl PyBilinearGpc {
         beyond_control: &str,
         warm_up: &str,
     ) -> PyResult<Self> {
-        let gpc = settings("implicit", hp, hc, 0, q, r, beyond_control, warm_up)?;
+        let gpc = settings("implicit", hp, hc, 0, q, r, beyond_control, warm_up, "hold")?;
         let method = match convert::option(method).as_str() {
             "gauss-newton" => BilinearMethod::GaussNewton,
             "frozen-coupling" | "frozen" => BilinearMethod::FrozenCoupling {
@@ -715,6 +740,12 @@ fn passivity_of(d: &Bound<'_, PyDict>) -> PyResult<Passivity> {
 ///         velocity_outputs and passes).
 ///     handling: "qp" (default) or "clip" (clip the unconstrained first move).
 ///     qp_max_iter, qp_tolerance, qp_check_tolerance: Clarabel settings.
+///     future_disturbance: "hold" (default) or "zero", as for Gpc.
+///     move_blocks: samples each of the hc moves lasts (None: one each).
+///     output_bounds: {output index: max |y|} over the horizon, softened by one slack per
+///         output (penalty `slack_penalty` × the QP's largest Hessian diagonal), imposed
+///         every `constraint_stride`-th sample of the first `constraint_horizon` (None:
+///         all hp) samples.
 #[pyclass(module = "ridectl._ridectl", name = "ConstrainedGpc")]
 pub(crate) struct PyConstrainedGpc {
     ctl: ConstrainedGpc,
@@ -735,7 +766,9 @@ impl PyConstrainedGpc {
     #[pyo3(signature = (
         model, u_min, u_max, variant="preview", hp=8, hc=8, hd=8, q=None, r=None, *,
         rate_max=None, passivity=None, handling="qp", qp_max_iter=50, qp_tolerance=1e-8,
-        qp_check_tolerance=1e-6, beyond_control="zero", warm_up="zero-command"
+        qp_check_tolerance=1e-6, beyond_control="zero", warm_up="zero-command",
+        future_disturbance="hold", move_blocks=None, output_bounds=None, slack_penalty=1e4,
+        constraint_stride=1, constraint_horizon=None
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -756,8 +789,34 @@ impl PyConstrainedGpc {
         qp_check_tolerance: f64,
         beyond_control: &str,
         warm_up: &str,
+        future_disturbance: &str,
+        move_blocks: Option<Vec<usize>>,
+        output_bounds: Option<std::collections::BTreeMap<usize, f64>>,
+        slack_penalty: f64,
+        constraint_stride: usize,
+        constraint_horizon: Option<usize>,
     ) -> PyResult<Self> {
-        let s = settings(variant, hp, hc, hd, q, r, beyond_control, warm_up)?;
+        let mut s = settings(
+            variant,
+            hp,
+            hc,
+            hd,
+            q,
+            r,
+            beyond_control,
+            warm_up,
+            future_disturbance,
+        )?;
+        if let Some(b) = move_blocks {
+            s = s.move_blocks(b);
+        }
+        if let Some(b) = output_bounds {
+            s = s.output_constraints(
+                b.into_iter()
+                    .map(|(output, max_abs)| OutputConstraint { output, max_abs })
+                    .collect(),
+            );
+        }
         let gains = design(model, &s, q.is_some())?;
         let rc = gains.n_controls;
         let k = Kind::Control;
@@ -782,6 +841,11 @@ impl PyConstrainedGpc {
                 max_iter: qp_max_iter,
                 tolerance: qp_tolerance,
                 check_tolerance: qp_check_tolerance,
+            },
+            soft: SoftConstraints {
+                penalty: slack_penalty,
+                stride: constraint_stride,
+                horizon: constraint_horizon,
             },
         };
         let passive = cs.passivity.is_some();
@@ -914,6 +978,12 @@ impl PyConstrainedGpc {
     #[getter]
     fn future_commands<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_slice(py, self.ctl.future_commands())
+    }
+    /// Slack used by each output bound in the last step, in the output's unit (zeros when
+    /// the bounds were met), shape (number of output bounds,).
+    #[getter]
+    fn output_slack<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.ctl.output_slack())
     }
     fn __repr__(&self) -> String {
         format!(

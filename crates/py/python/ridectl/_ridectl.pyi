@@ -127,6 +127,7 @@ class Gpc:
         *,
         beyond_control: str = "zero",
         warm_up: str = "zero-command",
+        future_disturbance: str = "hold",
     ) -> None: ...
     def step(
         self,
@@ -213,6 +214,12 @@ class ConstrainedGpc:
         qp_check_tolerance: float = 1e-6,
         beyond_control: str = "zero",
         warm_up: str = "zero-command",
+        future_disturbance: str = "hold",
+        move_blocks: Optional[List[int]] = None,
+        output_bounds: Optional[Dict[int, float]] = None,
+        slack_penalty: float = 1e4,
+        constraint_stride: int = 1,
+        constraint_horizon: Optional[int] = None,
     ) -> None: ...
     def step(
         self,
@@ -233,6 +240,8 @@ class ConstrainedGpc:
     def gains(self) -> Dict[str, F64Array]: ...
     @property
     def status(self) -> str: ...
+    @property
+    def output_slack(self) -> F64Array: ...
     @property
     def iterations(self) -> Optional[int]: ...
     @property
