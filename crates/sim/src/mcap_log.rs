@@ -92,7 +92,8 @@ pub fn schemas() -> Vec<(&'static str, Value)> {
             "ridectl.Controller",
             obj(
                 "ridectl.Controller",
-                json!({"outputs": arr("controller outputs y in sensor units (default: accel g, pitch deg, roll deg)")}),
+                json!({"outputs": arr("controller outputs y in sensor units (default: accel g, pitch deg, roll deg)"),
+                       "qp": {"type": "object", "description": "constrained laws only: status (warm-up, unconstrained, solved, clipped, fallback), interior-point iterations, largest output-bound slack in the output's unit (m for travels)"}}),
             ),
         ),
         (
@@ -213,7 +214,13 @@ pub fn write<W: Write + Seek>(
                     road_ch,
                     json!({"timestamp": ts, "height_m": s(&t.road_m, nc)}),
                 ),
-                (ctl, json!({"timestamp": ts, "outputs": s(&t.outputs, m)})),
+                (
+                    ctl,
+                    match t.qp.get(k) {
+                        Some(q) => json!({"timestamp": ts, "outputs": s(&t.outputs, m), "qp": q}),
+                        None => json!({"timestamp": ts, "outputs": s(&t.outputs, m)}),
+                    },
+                ),
             ];
             for (channel_id, msg) in msgs {
                 out.write_to_known_channel(

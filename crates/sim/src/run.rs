@@ -106,6 +106,10 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
         .map(|t| (t / dt).round() as usize);
 
     let mut trace = Trace::new(&label, dt, n, m, nc);
+    if matches!(law, Law::Constrained(_) | Law::Ride(_)) {
+        // Recording then allocates nothing in the loop.
+        trace.qp.reserve_exact(n);
+    }
     // A payload step rebuilds the plant (same deviation state) at its step; the new plant's
     // clock starts at 0, so it drives the road from where the old one was.
     let payload = match (e.payload.at_s, e.payload.sprung_mass_kg) {
@@ -162,6 +166,7 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
         }
 
         // The law's wanted actuator force, N (+ up on the body).
+        let mut qp_step = None;
         match &mut law {
             Law::Passive => wanted.fill(0.0),
             Law::Skyhook(c_sky) => {
@@ -208,6 +213,7 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
                     })?;
                 wanted.copy_from_slice(u);
                 stats.record(g);
+                qp_step = Some(QpStep::of(g));
             }
             Law::Ride(g) => {
                 // The ride law measures its own channels (SI accelerations and strokes),
@@ -291,6 +297,9 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
         let t_end = t0 + p.time_s();
         let z_end = inputs.heights_m(t_end);
         z_now = z_end;
+        if let Some(q) = qp_step {
+            trace.qp.push(q);
+        }
         let rec = trace.push_step(t_end);
         rec.outputs.copy_from_slice(&y_true);
         *rec.body_accel_mps2 = accel;
@@ -328,6 +337,36 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
     }
     trace.law = stats;
     Ok(trace)
+}
+
+/// What a constrained law did in one step, for the MCAP log.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct QpStep {
+    /// `warm-up`, `unconstrained` (no solver call), `solved`, `clipped` or `fallback`
+    /// (the QP failed; the clipped unconstrained move was applied).
+    pub status: &'static str,
+    /// Interior-point iterations (0 unless solved).
+    pub iterations: u32,
+    /// Largest output-bound slack, in the bounded output's unit (m for travels).
+    pub slack: f64,
+}
+
+impl QpStep {
+    fn of(g: &gpc_core::control::ConstrainedGpc) -> Self {
+        use gpc_core::control::ConstrainedStatus as S;
+        let (status, iterations) = match g.status() {
+            S::WarmUp => ("warm-up", 0),
+            S::Unconstrained => ("unconstrained", 0),
+            S::Solved { iterations } => ("solved", iterations),
+            S::Clipped => ("clipped", 0),
+            S::Fallback { .. } => ("fallback", 0),
+        };
+        Self {
+            status,
+            iterations,
+            slack: g.output_slack().iter().fold(0.0f64, |a, &b| a.max(b)),
+        }
+    }
 }
 
 /// What a constrained law did over a run: how often it needed the QP, how often the QP

@@ -47,6 +47,9 @@ pub struct Trace {
     pub static_wheel_load_n: Vec<f64>,
     /// What a constrained law did over the run (zeros for the other laws).
     pub law: crate::run::LawStats,
+    /// Per step, what the constrained law did ([`crate::run::QpStep`]; `None` for the other
+    /// laws, stored only for them, so empty otherwise).
+    pub qp: Vec<crate::run::QpStep>,
 }
 
 /// Mutable view of one step being recorded.
@@ -115,6 +118,7 @@ impl Trace {
             current_a: v(n_corners),
             static_wheel_load_n: vec![0.0; n_corners],
             law: crate::run::LawStats::default(),
+            qp: Vec::new(),
         }
     }
 
