@@ -6,16 +6,21 @@ use std::collections::BTreeMap;
 use std::process::Command;
 
 /// The verdicts of the reduced grid (20, 40, 50, 55, 80 km/h), as of this commit.
+///
+/// Changed on purpose when explicit GPC's default became `hold` (the last measured road
+/// height over the horizon, issue 18): explicit ≈ preview and the Perryman 3 reduction now
+/// agree with the report; explicit no longer has the highest curb loads (with `zero` it
+/// predicted a spurious drop after the curb and fought it).
 const EXPECTED: [(&str, &str); 12] = [
     ("r-force-effectiveness-coalesce", "disagree"),
     ("r-power-effectiveness-falls", "disagree"),
     ("r-smallest-hits-limit", "disagree"),
     ("sine-peak-cut-60", "disagree"),
-    ("explicit-equals-preview", "disagree"),
+    ("explicit-equals-preview", "agree"),
     ("implicit-twice-power", "disagree"),
-    ("perryman-25", "disagree"),
+    ("perryman-25", "agree"),
     ("curb-14", "disagree"),
-    ("curb-explicit-highest-loads", "agree"),
+    ("curb-explicit-highest-loads", "disagree"),
     ("curb-preview-least-power", "disagree"),
     ("bgpc-11", "disagree"),
     ("programme-goal", "agree"),

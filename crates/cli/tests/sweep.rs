@@ -118,11 +118,17 @@ fn short_sweep_makes_physical_sense_and_writes_every_output() {
     assert_eq!(value(&rows, "sine", 50.0, "passive", "j_y_hat"), 1.0);
     // The open loop applies no actuator force.
     assert_eq!(value(&rows, "curb", 72.0, "passive", "peak_force_n"), 0.0);
-    // Preview knows the curb is coming: its peak force is below explicit's at every speed.
+    // Preview knows the curb is coming; explicit (holding the last measured height, the
+    // right guess once the wheel is up the curb) learns it one sample late. Preview's peak
+    // force is never more than 5 % above explicit's (with the old `zero` convention
+    // explicit fought a predicted drop and preview's peak was below it everywhere).
     for v in [20.0, 50.0, 72.0] {
         let pe = value(&rows, "curb", v, "gpc-explicit", "peak_force_n");
         let pp = value(&rows, "curb", v, "gpc-preview", "peak_force_n");
-        assert!(pp < pe, "{v} km/h: preview {pp} N vs explicit {pe} N");
+        assert!(
+            pp < 1.05 * pe,
+            "{v} km/h: preview {pp} N vs explicit {pe} N"
+        );
     }
     // Effectiveness follows from its definition (decision 7).
     let j = value(&rows, "sine", 50.0, "gpc-preview", "j_y_hat");

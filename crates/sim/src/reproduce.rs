@@ -370,7 +370,7 @@ pub fn reproduce(opts: &ReproduceOptions, out: &Path) -> Result<Reproduction, Si
         format!("mean abs(Ĵ_explicit − Ĵ_preview) / Ĵ_preview = {:.0} %, mean force ratio explicit/preview = {fr:.2}", 100.0 * d),
         d < 0.2 && (0.8..=1.25).contains(&fr),
         "within 20 % in response and force",
-        "explicit sets future road heights to zero (decision 1), so on a road that does not return to zero within the horizon it predicts a spurious disturbance; preview does not",
+        "explicit holds the last measured road height over the horizon; what differs is preview's knowledge of the road ahead (with `--future-disturbance zero` explicit predicts a spurious drop whenever the road does not return to zero within the horizon, and this claim disagreed)",
     ));
     let p80 = |c: &str| row(sine, "sine", vmax, c).map_or(f64::NAN, |x| x.rms_power_w);
     let pr = p80("gpc-implicit") / p80("gpc-explicit");
@@ -408,7 +408,7 @@ pub fn reproduce(opts: &ReproduceOptions, out: &Path) -> Result<Reproduction, Si
         ),
         cut_p.iter().all(|&x| x > 0.25),
         "every variant > 25 %",
-        "implicit and preview exceed 25 % but explicit does not: with future road heights taken as zero (decision 1) its prediction on a rough road is biased",
+        "a variant reduces 25 % or less; explicit holds the last measured road height (with `--future-disturbance zero` its prediction on a rough road was biased and it stayed below 25 %)",
     ));
 
     // Curb.
@@ -426,11 +426,15 @@ pub fn reproduce(opts: &ReproduceOptions, out: &Path) -> Result<Reproduction, Si
         format!(
             "at {} km/h: {}",
             fmt_speed(vmax),
-            cut_c.iter().map(|x| format!("{:.0} %", 100.0 * x)).collect::<Vec<_>>().join(", ")
+            cut_c
+                .iter()
+                .map(|x| format!("{:.0} %", 100.0 * x))
+                .collect::<Vec<_>>()
+                .join(", ")
         ),
         (0.05..=0.25).contains(&best),
         "best variant within 5–25 %",
-        "implicit and preview reduce more than 14 %, and explicit makes it worse: the step stays in explicit's disturbance history for p steps while its future road is taken as zero",
+        "the best variant's reduction is outside 5–25 % (unexplained: no counter-experiment yet)",
     ));
     let peak = |c: &str| {
         col(curb, "curb", c, |x| x.peak_force_n)
