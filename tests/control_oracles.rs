@@ -228,3 +228,21 @@ fn explicit_hold_equals_preview_of_a_constant_disturbance() {
         "zero should differ from preview, by {differs}"
     );
 }
+
+/// Only the preview variant reads h_d: the implicit and explicit variants accept any h_d,
+/// even one above h_p (the Python and CLI defaults set h_d = 8 whatever h_p is).
+#[test]
+fn non_preview_variants_ignore_the_preview_horizon() {
+    let model = oracle_model();
+    for v in [Variant::Implicit, Variant::Explicit] {
+        let s = GpcSettings::default()
+            .variant(v)
+            .horizons(3, 3, 8)
+            .q1(Weight::Scalar(1.0))
+            .r1_scalar(0.1);
+        let g = GpcGains::new(&model, &s).unwrap();
+        assert_eq!(g.preview(), 0, "{v:?}");
+    }
+    let s = settings(3, Variant::Preview).horizons(3, 3, 8);
+    assert!(GpcGains::new(&model, &s).is_err());
+}

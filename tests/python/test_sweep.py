@@ -104,3 +104,23 @@ def test_adaptive_sweep_with_payload_step(tmp_path):
     assert fixed["j_y"][0] == adapted["j_y"][0]
     assert adapted["j_y_hat"][1] != fixed["j_y_hat"][1]
     assert 0.0 < adapted["j_y_hat"][1] < 1.0
+
+
+def test_ride_preset_and_future_disturbance_from_python(tmp_path):
+    """gpc-ride and the explicit law's future-disturbance option are reachable from Python."""
+    s = ridectl.sweep(speeds_kmh=[60], controllers=["gpc-ride"])
+    assert list(s["controller"]) == ["passive", "gpc-ride"]
+    # At 60 km/h on Sine the passive vehicle is far past 6 W at the driver and on the stops;
+    # the ride preset is neither.
+    assert s["absorbed_power_w"][0] > 6.0 and s["absorbed_power_w"][1] < 6.0
+    assert s["stop_contact_fraction"][0] > 0 and s["stop_contact_fraction"][1] == 0
+    zero = tmp_path / "zero.toml"
+    zero.write_text('[sweep]\nspeeds_kmh = [50]\ncontrollers = ["gpc-explicit"]\n'
+                    '[gpc]\nfuture_disturbance = "zero"\n')
+    hold = ridectl.sweep(speeds_kmh=[50], controllers=["gpc-explicit"])
+    z = ridectl.sweep(zero)
+    assert z["j_y"][1] != hold["j_y"][1]
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[ride]\ntravel_margin_m = -0.01\n")
+    with pytest.raises(ridectl.SimulationError, match="ride.travel_margin_m"):
+        ridectl.sweep(bad)

@@ -1198,6 +1198,13 @@ mod tests {
         assert!(err("[vehicle]\npreset = \"tank\"").contains("vehicle.preset"));
         assert!(err("[identification]\nsamples = 10").contains("identification.samples"));
         assert!(err("[[road]]\nname = \"r\"").contains("road[0].file"));
+        assert!(err("[ride]\ntravel_margin_m = -0.01").contains("ride.travel_margin_m"));
+        assert!(err("[ride]\nhd = 101").contains("ride.hd"));
+        assert!(err("[ride]\nmove_blocks = [60, 60]").contains("ride.move_blocks"));
+        assert!(err("[ride]\nq_accel = [1.0]").contains("ride.q_accel"));
+        assert!(err("[ride]\nconstraint_horizon = 0").contains("ride.constraint_horizon"));
+        assert!(err("[gpc]\nfuture_disturbance = \"later\"").contains("future_disturbance"));
+        assert!(err("[controller.gpc-ride]\nr1 = 1.0").contains("controller.gpc-ride"));
         assert!(err("[metrics]\ndriver_x_m = 20.0").contains("metrics.driver_x_m"));
         assert!(err("[metrics]\ndriver_y_m = nan").contains("metrics.driver_y_m"));
         assert!(err("[metrics]\ndriver_z_m = 1.0").contains("driver_z_m"));

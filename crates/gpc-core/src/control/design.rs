@@ -225,16 +225,17 @@ impl GpcGains {
                 ),
             });
         }
-        horizons.validate()?;
-        check_structure(settings, m)?;
         let hold = settings.variant == Variant::Explicit
             && settings.future_disturbance == FutureDisturbance::Hold;
+        // Only the preview variant reads h_d; the others ignore what it is set to.
         horizons.preview = match settings.variant {
             Variant::Preview => horizons.preview,
             // Γ over the whole horizon, to be summed into Γ (1 ⊗ I) below.
             Variant::Explicit if hold => horizons.prediction,
             _ => 0,
         };
+        horizons.validate()?;
+        check_structure(settings, m)?;
         let blocked = !settings.move_blocks.is_empty();
         let mut build = horizons;
         if blocked {
