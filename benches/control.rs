@@ -87,19 +87,22 @@ fn bench(c: &mut Criterion) {
     // Output bounds (as the ride preset bounds the travels): every output of the report
     // size model bounded over the horizon, softened; loose bounds take the unconstrained
     // path, tight ones need the QP with its slacks.
-    let bounded = |max_abs: f64| {
+    let bounded = |max_abs: f64, penalty: f64| {
         let s = GpcSettings::default().output_constraints(
             (0..3)
                 .map(|output| OutputConstraint { output, max_abs })
                 .collect(),
         );
-        ConstrainedGpc::new(
-            GpcGains::new(&model, &s).unwrap(),
-            ConstraintSettings::symmetric(4, 1.5e5),
-        )
-        .unwrap()
+        let mut cs = ConstraintSettings::symmetric(4, 1.5e5);
+        // A negative "penalty" here asks for the default penalty with that stride.
+        if penalty > 0.0 {
+            cs.soft.penalty = penalty;
+        } else {
+            cs.soft.stride = (-penalty) as usize;
+        }
+        ConstrainedGpc::new(GpcGains::new(&model, &s).unwrap(), cs).unwrap()
     };
-    let mut out_loose = bounded(1e9);
+    let mut out_loose = bounded(1e9, 1e4);
     c.bench_function("control/step_output_bounds_inactive", |b| {
         b.iter(|| {
             k = (k + 1) % 1024;
@@ -108,19 +111,35 @@ fn bench(c: &mut Criterion) {
             black_box(u)
         });
     });
-    let mut out_tight = bounded(0.2);
-    let mut solved_out = 0usize;
-    c.bench_function("control/step_output_bounds_active", |b| {
-        b.iter(|| {
-            k = (k + 1) % 1024;
-            let u = out_tight.step(&sig.y[k], &sig.d[k], &preview, &[]).unwrap()[0];
-            if matches!(out_tight.status(), ConstrainedStatus::Solved { .. }) {
-                solved_out += 1;
-            }
-            black_box(u)
+    // Bounds the unconstrained law breaks in most steps but that can be met (|y| ≤ 1, about
+    // the outputs' RMS), as a travel bound is used; and bounds that cannot be met (|y| ≤ 0.2),
+    // where the slack is used in every step.
+    for (name, max_abs, penalty) in [
+        ("control/step_output_bounds_active", 1.0, 1e4),
+        ("control/step_output_bounds_active_stride_2", 1.0, -2.0),
+        ("control/step_output_bounds_infeasible", 0.2, 1e4),
+    ] {
+        let mut ctl = bounded(max_abs, penalty);
+        let (mut solved_out, mut slack_steps, mut iters) = (0usize, 0usize, 0u64);
+        c.bench_function(name, |b| {
+            b.iter(|| {
+                k = (k + 1) % 1024;
+                let u = ctl.step(&sig.y[k], &sig.d[k], &preview, &[]).unwrap()[0];
+                if let ConstrainedStatus::Solved { iterations } = ctl.status() {
+                    solved_out += 1;
+                    iters += u64::from(iterations);
+                    if ctl.output_slack().iter().any(|&e| e > 1e-9) {
+                        slack_steps += 1;
+                    }
+                }
+                black_box(u)
+            });
         });
-    });
-    eprintln!("output-bound bench: {solved_out} steps solved the QP (|y| ≤ 0.2)");
+        eprintln!(
+            "{name}: {solved_out} steps solved the QP ({slack_steps} with slack), {:.1} iterations each",
+            iters as f64 / solved_out.max(1) as f64
+        );
+    }
 
     let mut tight =
         ConstrainedGpc::new(gains, ConstraintSettings::symmetric(4, 0.2 * typical)).unwrap();

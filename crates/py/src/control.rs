@@ -841,6 +841,7 @@ impl PyConstrainedGpc {
                 max_iter: qp_max_iter,
                 tolerance: qp_tolerance,
                 check_tolerance: qp_check_tolerance,
+                ..QpSettings::default()
             },
             soft: SoftConstraints {
                 penalty: slack_penalty,

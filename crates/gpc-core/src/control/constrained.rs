@@ -93,6 +93,12 @@ pub struct QpSettings {
     /// Allowed bound violation of a `Solved` solution before it is rejected, relative to
     /// the command scale. Default `1e-6`.
     pub check_tolerance: f64,
+    /// Clarabel's iterative refinement of each KKT solve. Default off: at these sizes it
+    /// doubled the solve time (report-size QP with output bounds 1.41 → 0.67 ms without it)
+    /// and every solution is checked against its bounds anyway (a violation falls back to
+    /// the clipped move).
+    #[serde(default)]
+    pub iterative_refinement: bool,
 }
 
 impl Default for QpSettings {
@@ -101,6 +107,7 @@ impl Default for QpSettings {
             max_iter: 50,
             tolerance: 1e-8,
             check_tolerance: 1e-6,
+            iterative_refinement: false,
         }
     }
 }
@@ -241,19 +248,21 @@ pub struct ConstrainedGpc {
     solver: Option<DefaultSolver<f64>>,
     /// Internal command scale (the largest finite limit).
     scale: f64,
-    /// `K F`, row-major `n × nz`: the unconstrained sequence is `x = K F z`.
-    wx: Vec<f64>,
-    /// `2TᵀQ F`, row-major `n × nz`: the QP's linear term before scaling.
-    wq: Vec<f64>,
-    /// `F`, row-major `h_p·m × nz`, kept only when sequential passivity needs the whole
-    /// free response `f = F z`.
-    fz: Vec<f64>,
+    /// `K F`, `n × nz`: the unconstrained sequence is `x = K F z`.
+    wx: Mat<f64>,
+    /// `2TᵀQ F`, `n × nz`: the QP's linear term before scaling.
+    wq: Mat<f64>,
+    /// `F`, `h_p·m × nz`, kept only when sequential passivity needs the whole free response
+    /// `f = F z` (otherwise `0 × nz`).
+    fz: Mat<f64>,
     /// Output-bound rows.
     out: Vec<OutRow>,
-    /// Rows of `F` of the output-bound rows, row-major `out × nz`.
-    wout: Vec<f64>,
-    /// Rows of `T` of the output-bound rows, row-major `out × n`.
-    tout: Vec<f64>,
+    /// Rows of `F` of the output-bound rows, `out × nz`.
+    wout: Mat<f64>,
+    /// Rows of `T` of the output-bound rows, `out × n`.
+    tout: Mat<f64>,
+    /// Predicted bounded outputs of the unconstrained sequence, one per output-bound row.
+    y_out: Vec<f64>,
     /// Row scale `σ_k` per output constraint.
     sigma: Vec<f64>,
     /// Slack of each output constraint in the last step, in the output's unit.
@@ -279,24 +288,23 @@ impl std::fmt::Debug for ConstrainedGpc {
     }
 }
 
-/// Row-major copy of a matrix.
-fn row_major(m: &Mat<f64>) -> Vec<f64> {
-    let mut v = Vec::with_capacity(m.nrows() * m.ncols());
-    for i in 0..m.nrows() {
-        for j in 0..m.ncols() {
-            v.push(m[(i, j)]);
-        }
-    }
-    v
-}
-
-/// `out = W z` for a row-major `W` with `z.len()` columns.
+/// `out = W z` (`Accum::Replace`) or `out += W z` (`Accum::Add`), by faer's matrix
+/// product: no allocation, one thread.
 #[inline]
-fn mat_vec(w: &[f64], z: &[f64], out: &mut [f64]) {
-    let n = z.len();
-    for (o, row) in out.iter_mut().zip(w.chunks_exact(n.max(1))) {
-        *o = row.iter().zip(z).map(|(a, b)| a * b).sum();
+fn mat_vec(w: &Mat<f64>, z: &[f64], out: &mut [f64], accum: faer::Accum) {
+    if w.nrows() == 0 {
+        return;
     }
+    let x = faer::col::ColRef::from_slice(z);
+    let y = faer::col::ColMut::from_slice_mut(out);
+    faer::linalg::matmul::matmul(
+        y.as_mat_mut(),
+        accum,
+        w.as_ref(),
+        x.as_mat(),
+        1.0,
+        faer::Par::Seq,
+    );
 }
 
 /// The free-response map `F` with `f = F z` for the history regressor
@@ -474,24 +482,20 @@ impl ConstrainedGpc {
         let nz = hist.z.len();
         let fmap = free_response_map(&gains, nz);
         let tq2 = gains.prediction.t.transpose() * &gains.q * faer::Scale(2.0);
-        let wx = row_major(&(&gains.k * &fmap));
-        let wq = row_major(&(&tq2 * &fmap));
+        let wx = &gains.k * &fmap;
+        let wq = &tq2 * &fmap;
         let sequential = matches!(
             settings.passivity.as_ref().map(|p| &p.mode),
             Some(PassivityMode::Sequential { .. })
         );
         let fz = if sequential {
-            row_major(&fmap)
+            fmap.clone()
         } else {
-            Vec::new()
+            Mat::zeros(0, nz)
         };
         let t = &gains.prediction.t;
-        let mut wout = Vec::with_capacity(out.len() * nz);
-        let mut tout = Vec::with_capacity(out.len() * n);
-        for o in &out {
-            wout.extend((0..nz).map(|j| fmap[(o.row, j)]));
-            tout.extend((0..n).map(|j| t[(o.row, j)]));
-        }
+        let wout = Mat::from_fn(out.len(), nz, |r, j| fmap[(out[r].row, j)]);
+        let tout = Mat::from_fn(out.len(), n, |r, j| t[(out[r].row, j)]);
         let solver = if rows.is_empty() || settings.handling == ConstraintHandling::Clip {
             None
         } else {
@@ -513,6 +517,7 @@ impl ConstrainedGpc {
             wq,
             fz,
             f_out: vec![0.0; out.len()],
+            y_out: vec![0.0; out.len()],
             out,
             wout,
             tout,
@@ -545,7 +550,7 @@ impl ConstrainedGpc {
         gains: &GpcGains,
         rows: &[Row],
         out: &[OutRow],
-        tout: &[f64],
+        tout: &Mat<f64>,
         sigma: &[f64],
         n: usize,
         scale: f64,
@@ -598,7 +603,7 @@ impl ConstrainedGpc {
                     let k = out[o].k;
                     let c = sign * scale / sigma[k];
                     for (j, col) in cols.iter_mut().enumerate().take(n) {
-                        let v = tout[o * n + j];
+                        let v = tout[(o, j)];
                         if v != 0.0 {
                             col.push((r, c * v));
                         }
@@ -626,6 +631,7 @@ impl ConstrainedGpc {
             .tol_gap_abs(qp.tolerance)
             .tol_gap_rel(qp.tolerance)
             .tol_feas(qp.tolerance)
+            .iterative_refinement_enable(qp.iterative_refinement)
             .build()
             .map_err(|e| ControlError::InvalidSettings {
                 field: "qp",
@@ -768,12 +774,13 @@ impl ConstrainedGpc {
             self.status = ConstrainedStatus::WarmUp;
             return Ok(&self.u);
         }
-        mat_vec(&self.wx, &self.hist.z, &mut self.x_unc);
-        if !self.fz.is_empty() {
-            mat_vec(&self.fz, &self.hist.z, &mut self.f);
-        }
+        let r = faer::Accum::Replace;
+        mat_vec(&self.wx, &self.hist.z, &mut self.x_unc, r);
+        mat_vec(&self.fz, &self.hist.z, &mut self.f, r);
         if !self.out.is_empty() {
-            mat_vec(&self.wout, &self.hist.z, &mut self.f_out);
+            mat_vec(&self.wout, &self.hist.z, &mut self.f_out, r);
+            self.y_out.copy_from_slice(&self.f_out);
+            mat_vec(&self.tout, &self.x_unc, &mut self.y_out, faer::Accum::Add);
         }
         self.slack.iter_mut().for_each(|v| *v = 0.0);
         let v0: &[f64] = if self.settings.passivity.is_some() {
@@ -785,7 +792,7 @@ impl ConstrainedGpc {
         self.status = if self.settings.handling == ConstraintHandling::Clip {
             self.clip_first_move();
             ConstrainedStatus::Clipped
-        } else if self.feasible(&self.x_unc, 0.0) && self.outputs_within(&self.x_unc) {
+        } else if self.feasible(&self.x_unc, 0.0) && self.outputs_within() {
             self.x.copy_from_slice(&self.x_unc);
             ConstrainedStatus::Unconstrained
         } else {
@@ -796,19 +803,14 @@ impl ConstrainedGpc {
         Ok(&self.u)
     }
 
-    /// Whether the predicted constrained outputs of `x` are within their bounds.
-    fn outputs_within(&self, x: &[f64]) -> bool {
-        let n = x.len();
+    /// Whether the predicted bounded outputs of the unconstrained sequence are within
+    /// their bounds.
+    fn outputs_within(&self) -> bool {
         let cons = &self.gains.settings.output_constraints;
-        self.out.iter().enumerate().all(|(r, o)| {
-            let y = self.f_out[r]
-                + self.tout[r * n..(r + 1) * n]
-                    .iter()
-                    .zip(x)
-                    .map(|(a, b)| a * b)
-                    .sum::<f64>();
-            y.abs() <= cons[o.k].max_abs
-        })
+        self.out
+            .iter()
+            .zip(&self.y_out)
+            .all(|(o, y)| y.abs() <= cons[o.k].max_abs)
     }
 
     /// Slack used by each output constraint in the last step, in the output's unit (zeros
@@ -865,7 +867,12 @@ impl ConstrainedGpc {
             }
             let s = self.scale;
             let n = self.x.len();
-            mat_vec(&self.wq, &self.hist.z, &mut self.q[..n]);
+            mat_vec(
+                &self.wq,
+                &self.hist.z,
+                &mut self.q[..n],
+                faer::Accum::Replace,
+            );
             self.q[..n].iter_mut().for_each(|v| *v *= s);
             if !self.sigma.is_empty() {
                 let rho = Self::slack_penalty(&self.gains.h, s, &self.settings.soft);
