@@ -87,13 +87,13 @@ fn bench(c: &mut Criterion) {
     // Output bounds (as the ride preset bounds the travels): every output of the report
     // size model bounded over the horizon, softened; loose bounds take the unconstrained
     // path, tight ones need the QP with its slacks.
-    let bounded = |max_abs: f64, penalty: f64| {
+    let bounded = |max_abs: f64, penalty: f64, limit: f64| {
         let s = GpcSettings::default().output_constraints(
             (0..3)
                 .map(|output| OutputConstraint { output, max_abs })
                 .collect(),
         );
-        let mut cs = ConstraintSettings::symmetric(4, 1.5e5);
+        let mut cs = ConstraintSettings::symmetric(4, limit);
         // A negative "penalty" here asks for the default penalty with that stride.
         if penalty > 0.0 {
             cs.soft.penalty = penalty;
@@ -102,7 +102,7 @@ fn bench(c: &mut Criterion) {
         }
         ConstrainedGpc::new(GpcGains::new(&model, &s).unwrap(), cs).unwrap()
     };
-    let mut out_loose = bounded(1e9, 1e4);
+    let mut out_loose = bounded(1e9, 1e4, 1.5e5);
     c.bench_function("control/step_output_bounds_inactive", |b| {
         b.iter(|| {
             k = (k + 1) % 1024;
@@ -111,34 +111,77 @@ fn bench(c: &mut Criterion) {
             black_box(u)
         });
     });
-    // Bounds the unconstrained law breaks in most steps but that can be met (|y| ≤ 1, about
-    // the outputs' RMS), as a travel bound is used; and bounds that cannot be met (|y| ≤ 0.2),
-    // where the slack is used in every step.
-    for (name, max_abs, penalty) in [
-        ("control/step_output_bounds_active", 1.0, 1e4),
-        ("control/step_output_bounds_active_stride_2", 1.0, -2.0),
-        ("control/step_output_bounds_infeasible", 0.2, 1e4),
+    // |y| ≤ 1 (about the outputs' RMS), broken by the unconstrained law in most steps.
+    // Within the report's 1.5e5 N this random model cannot meet it (the slack is used:
+    // Clarabel every time); with a limit that lets it be met, as a travel bound is meant
+    // to be, the previous step's active set settles the QP. |y| ≤ 0.2 cannot be met at all.
+    for (name, max_abs, penalty, limit) in [
+        ("control/step_output_bounds_active", 1.0, 1e4, 1e7),
+        (
+            "control/step_output_bounds_active_force_limited",
+            1.0,
+            1e4,
+            1.5e5,
+        ),
+        (
+            "control/step_output_bounds_active_force_limited_stride_2",
+            1.0,
+            -2.0,
+            1.5e5,
+        ),
+        ("control/step_output_bounds_infeasible", 0.2, 1e4, 1.5e5),
     ] {
-        let mut ctl = bounded(max_abs, penalty);
-        let (mut solved_out, mut slack_steps, mut iters) = (0usize, 0usize, 0u64);
+        let mut ctl = bounded(max_abs, penalty, limit);
+        let (mut solved_out, mut slack_steps, mut iters, mut warm) = (0usize, 0usize, 0u64, 0usize);
         c.bench_function(name, |b| {
             b.iter(|| {
                 k = (k + 1) % 1024;
                 let u = ctl.step(&sig.y[k], &sig.d[k], &preview, &[]).unwrap()[0];
-                if let ConstrainedStatus::Solved { iterations } = ctl.status() {
-                    solved_out += 1;
-                    iters += u64::from(iterations);
-                    if ctl.output_slack().iter().any(|&e| e > 1e-9) {
-                        slack_steps += 1;
+                match ctl.status() {
+                    ConstrainedStatus::Solved { iterations } => {
+                        solved_out += 1;
+                        iters += u64::from(iterations);
+                        if ctl.output_slack().iter().any(|&e| e > 1e-9) {
+                            slack_steps += 1;
+                        }
                     }
+                    ConstrainedStatus::ActiveSet { .. } => warm += 1,
+                    _ => {}
                 }
                 black_box(u)
             });
         });
-        eprintln!(
-            "{name}: {solved_out} steps solved the QP ({slack_steps} with slack), {:.1} iterations each",
-            iters as f64 / solved_out.max(1) as f64
-        );
+        // Per-step latency over one pass of the signals (criterion reports batch means, and
+        // the target is the median step): a fresh controller, each step timed.
+        let mut fresh = bounded(max_abs, penalty, limit);
+        let mut times: Vec<f64> = (0..1024)
+            .map(|j| {
+                let t0 = std::time::Instant::now();
+                black_box(fresh.step(&sig.y[j], &sig.d[j], &preview, &[]).unwrap()[0]);
+                let dt = t0.elapsed().as_secs_f64() * 1e6;
+                let bound_active = !matches!(
+                    fresh.status(),
+                    ConstrainedStatus::Unconstrained | ConstrainedStatus::WarmUp
+                );
+                if bound_active { dt } else { f64::NAN }
+            })
+            .filter(|t| !t.is_nan())
+            .collect();
+        times.sort_by(f64::total_cmp);
+        if !times.is_empty() {
+            eprintln!(
+                "{name}: {} steps with an active bound, latency median {:.1} us, p90 {:.1} us",
+                times.len(),
+                times[times.len() / 2],
+                times[times.len() * 9 / 10]
+            );
+        }
+        if solved_out + warm > 0 {
+            eprintln!(
+                "{name}: {warm} steps by the active set, {solved_out} by Clarabel ({slack_steps} with slack, {:.1} iterations each)",
+                iters as f64 / solved_out.max(1) as f64
+            );
+        }
     }
 
     let mut tight =

@@ -304,7 +304,10 @@ fn output_bound_matches_the_equality_constrained_kkt_solution() {
     let mut c = output_bounded(1.0);
     at_history(&mut c);
     assert!(
-        matches!(c.status(), ConstrainedStatus::Solved { .. }),
+        matches!(
+            c.status(),
+            ConstrainedStatus::Solved { .. } | ConstrainedStatus::ActiveSet { .. }
+        ),
         "{:?}",
         c.status()
     );
@@ -439,5 +442,73 @@ fn move_blocking_matches_its_normal_equations() {
                 }])
         )
         .is_err()
+    );
+}
+
+/// The active-set warm start returns Clarabel's solution: the same commands as the same law
+/// with the warm start off, over a run in which the bounds bind most of the time, and it is
+/// used in most of the constrained steps.
+#[test]
+fn warm_started_active_set_equals_clarabel() {
+    let model = random_model(7);
+    let s = GpcSettings::default()
+        .variant(Variant::Implicit)
+        .horizons(6, 4, 0)
+        .q1(Weight::Scalar(1.0))
+        .r1_scalar(5.0)
+        .warm_up(WarmUp::ZeroHistory);
+    let mut probe = GpcController::new(GpcGains::new(&model, &s).unwrap());
+    let mut r = rng(9);
+    let y = gaussian(&mut r, 300, model.n_outputs());
+    // Bound every output at 0.3 × the measured outputs' typical peak.
+    let bound = 0.3
+        * (0..300)
+            .map(|k| {
+                let yk: Vec<f64> = (0..model.n_outputs()).map(|j| y[(k, j)]).collect();
+                probe.step(&yk, &[], &[]).unwrap();
+                yk.iter().fold(0.0f64, |a, v| a.max(v.abs()))
+            })
+            .sum::<f64>()
+        / 300.0;
+    let cons: Vec<OutputConstraint> = (0..model.n_outputs())
+        .map(|output| OutputConstraint {
+            output,
+            max_abs: bound,
+        })
+        .collect();
+    let g = GpcGains::new(&model, &s.clone().output_constraints(cons)).unwrap();
+    let mut warm = ConstrainedGpc::new(
+        g.clone(),
+        ConstraintSettings::symmetric(model.n_controls(), 10.0),
+    )
+    .unwrap();
+    let mut cold_settings = ConstraintSettings::symmetric(model.n_controls(), 10.0);
+    cold_settings.soft.warm_start = false;
+    let mut cold = ConstrainedGpc::new(g, cold_settings).unwrap();
+    let (mut active_set, mut clarabel) = (0, 0);
+    for k in 0..300 {
+        let yk: Vec<f64> = (0..model.n_outputs()).map(|j| y[(k, j)]).collect();
+        let uw = warm.step(&yk, &[], &[], &[]).unwrap().to_vec();
+        let uc = cold.step(&yk, &[], &[], &[]).unwrap().to_vec();
+        match warm.status() {
+            ConstrainedStatus::ActiveSet { .. } => active_set += 1,
+            ConstrainedStatus::Solved { .. } => clarabel += 1,
+            _ => {}
+        }
+        let scale = uc.iter().fold(1e-3f64, |a, v| a.max(v.abs()));
+        for (a, b) in uw.iter().zip(&uc) {
+            assert!(
+                (a - b).abs() <= 1e-5 * scale,
+                "step {k}: {uw:?} vs {uc:?} ({:?})",
+                warm.status()
+            );
+        }
+        // The same applied history for both.
+        warm.set_applied(&uc).unwrap();
+        cold.set_applied(&uc).unwrap();
+    }
+    assert!(
+        active_set > clarabel,
+        "active set {active_set}, Clarabel {clarabel}"
     );
 }

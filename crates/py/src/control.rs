@@ -663,6 +663,7 @@ fn constrained_status(s: ConstrainedStatus) -> (&'static str, Option<u32>, Optio
         ConstrainedStatus::Unconstrained => ("unconstrained", None, None),
         ConstrainedStatus::Solved { iterations } => ("solved", Some(iterations), None),
         ConstrainedStatus::Clipped => ("clipped", None, None),
+        ConstrainedStatus::ActiveSet { .. } => ("active-set", None, None),
         ConstrainedStatus::Fallback { solver } => ("fallback", None, Some(format!("{solver:?}"))),
     }
 }
@@ -847,6 +848,7 @@ impl PyConstrainedGpc {
                 penalty: slack_penalty,
                 stride: constraint_stride,
                 horizon: constraint_horizon,
+                warm_start: true,
             },
         };
         let passive = cs.passivity.is_some();
@@ -959,8 +961,9 @@ impl PyConstrainedGpc {
         gains_dict(py, self.ctl.gains())
     }
 
-    /// Status of the last step: "warm-up", "unconstrained", "solved", "clipped" or
-    /// "fallback".
+    /// Status of the last step: "warm-up", "unconstrained", "solved" (Clarabel),
+    /// "active-set" (solved from the previous step's active output bounds, verified),
+    /// "clipped" or "fallback".
     #[getter]
     fn status(&self) -> &'static str {
         constrained_status(self.ctl.status()).0

@@ -342,7 +342,8 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
 /// What a constrained law did in one step, for the MCAP log.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct QpStep {
-    /// `warm-up`, `unconstrained` (no solver call), `solved`, `clipped` or `fallback`
+    /// `warm-up`, `unconstrained` (no solver call), `solved` (Clarabel), `active-set`
+    /// (solved from the previous step's active bounds, verified), `clipped` or `fallback`
     /// (the QP failed; the clipped unconstrained move was applied).
     pub status: &'static str,
     /// Interior-point iterations (0 unless solved).
@@ -359,6 +360,7 @@ impl QpStep {
             S::Unconstrained => ("unconstrained", 0),
             S::Solved { iterations } => ("solved", iterations),
             S::Clipped => ("clipped", 0),
+            S::ActiveSet { .. } => ("active-set", 0),
             S::Fallback { .. } => ("fallback", 0),
         };
         Self {
@@ -377,6 +379,9 @@ pub struct LawStats {
     pub steps: usize,
     /// Steps that needed the QP (the unconstrained move broke a bound).
     pub qp_solves: usize,
+    /// Of those, steps solved from the previous step's active bounds without Clarabel.
+    #[serde(default)]
+    pub active_set_solves: usize,
     /// Steps whose QP failed: the clipped unconstrained move was applied.
     pub qp_fallbacks: usize,
     /// Steps whose solution used output-bound slack (> 1e-9 in the output's unit).
@@ -391,6 +396,10 @@ impl LawStats {
         match g.status() {
             S::WarmUp => return,
             S::Solved { .. } => self.qp_solves += 1,
+            S::ActiveSet { .. } => {
+                self.qp_solves += 1;
+                self.active_set_solves += 1;
+            }
             S::Fallback { .. } => {
                 self.qp_solves += 1;
                 self.qp_fallbacks += 1;

@@ -11,6 +11,7 @@ use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus,
 };
 use faer::Mat;
+use faer::reborrow::ReborrowMut;
 use serde::{Deserialize, Serialize};
 
 /// How the passivity of a semi-active actuator is imposed.
@@ -132,6 +133,14 @@ pub struct SoftConstraints {
     /// a far, poorly predicted sample would make the law act on a prediction error.
     #[serde(default)]
     pub horizon: Option<usize>,
+    /// Try the previous step's active bounds before calling Clarabel (default true; the
+    /// result is used only when it is verified to be the QP's optimum).
+    #[serde(default = "yes")]
+    pub warm_start: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 impl Default for SoftConstraints {
@@ -140,6 +149,7 @@ impl Default for SoftConstraints {
             penalty: 1e4,
             stride: 1,
             horizon: None,
+            warm_start: true,
         }
     }
 }
@@ -198,6 +208,13 @@ pub enum ConstrainedStatus {
     Solved {
         /// Interior-point iterations (summed over sequential passes).
         iterations: u32,
+    },
+    /// The QP was solved exactly without Clarabel, from the previous step's active output
+    /// bounds (a verified KKT point: every row met, multipliers ≥ 0 and within the slack
+    /// penalty, so the softened QP's optimum with no slack).
+    ActiveSet {
+        /// Active output-bound rows.
+        active: u32,
     },
     /// Clipping mode: the unconstrained first move clipped into its limits.
     Clipped,
@@ -263,6 +280,8 @@ pub struct ConstrainedGpc {
     tout: Mat<f64>,
     /// Predicted bounded outputs of the unconstrained sequence, one per output-bound row.
     y_out: Vec<f64>,
+    /// The active-set warm start's data and workspace.
+    warm: WarmStart,
     /// Row scale `σ_k` per output constraint.
     sigma: Vec<f64>,
     /// Slack of each output constraint in the last step, in the output's unit.
@@ -337,6 +356,63 @@ fn free_response_map(g: &GpcGains, nz: usize) -> Mat<f64> {
         }
     }
     f
+}
+
+/// Largest active set the warm start handles before it hands over to Clarabel.
+const MAX_ACTIVE: usize = 24;
+
+/// The output bounds' active-set warm start: `M = H⁻¹T_oᵀ` and `G = T_o H⁻¹ T_oᵀ` (set up
+/// once), the previous step's active rows and preallocated workspace, so a step allocates
+/// nothing. Row `k < n_o` is `y_r ≤ b`, row `n_o + r` is `−y_r ≤ b`.
+struct WarmStart {
+    m: Mat<f64>,
+    gram: Mat<f64>,
+    active: Vec<usize>,
+    g_w: Mat<f64>,
+    mu: Mat<f64>,
+    x: Vec<f64>,
+    dx: Vec<f64>,
+    y: Vec<f64>,
+    mem: faer::dyn_stack::MemBuffer,
+}
+
+impl WarmStart {
+    fn new(h: &Mat<f64>, tout: &Mat<f64>) -> Self {
+        let (n, no) = (h.nrows(), tout.nrows());
+        let params: faer::linalg::cholesky::llt::factor::LltParams = faer::Auto::<f64>::auto();
+        let mem = faer::dyn_stack::MemBuffer::new(
+            faer::linalg::cholesky::llt::factor::cholesky_in_place_scratch::<f64>(
+                MAX_ACTIVE,
+                faer::Par::Seq,
+                params.into(),
+            ),
+        );
+        let (m, gram) = if no == 0 {
+            (Mat::zeros(n, 0), Mat::zeros(0, 0))
+        } else {
+            match h.llt(faer::Side::Lower) {
+                Ok(llt) => {
+                    use faer::linalg::solvers::Solve;
+                    let m = llt.solve(tout.transpose());
+                    let gram = tout * &m;
+                    (m, gram)
+                }
+                // No warm start without a factor: Clarabel solves every active step.
+                Err(_) => (Mat::zeros(n, 0), Mat::zeros(0, 0)),
+            }
+        };
+        Self {
+            m,
+            gram,
+            active: Vec::with_capacity(MAX_ACTIVE + 1),
+            g_w: Mat::zeros(MAX_ACTIVE, MAX_ACTIVE),
+            mu: Mat::zeros(MAX_ACTIVE, 1),
+            x: vec![0.0; n],
+            dx: vec![0.0; n],
+            y: vec![0.0; no],
+            mem,
+        }
+    }
 }
 
 impl ConstrainedGpc {
@@ -518,6 +594,7 @@ impl ConstrainedGpc {
             fz,
             f_out: vec![0.0; out.len()],
             y_out: vec![0.0; out.len()],
+            warm: WarmStart::new(&gains.h, &tout),
             out,
             wout,
             tout,
@@ -794,7 +871,10 @@ impl ConstrainedGpc {
             ConstrainedStatus::Clipped
         } else if self.feasible(&self.x_unc, 0.0) && self.outputs_within() {
             self.x.copy_from_slice(&self.x_unc);
+            self.warm.active.clear();
             ConstrainedStatus::Unconstrained
+        } else if let Some(active) = self.warm_start() {
+            ConstrainedStatus::ActiveSet { active }
         } else {
             self.solve_qp(v0)
         };
@@ -844,6 +924,119 @@ impl ConstrainedGpc {
             }
             self.x[i] = self.x[i].clamp(lo, hi);
         }
+    }
+
+    /// A primal active-set method on the output bounds from the previous step's active set:
+    /// at most `2·MAX_ACTIVE` add/drop steps, each a Cholesky solve of the active rows'
+    /// Gram `G_W μ = A_W x_unc − c_W`, `x = x_unc − Σ μ_i M_i`. Accepted (the active-set size
+    /// returned, `x` set) only at a KKT point of the softened QP with no slack: every output
+    /// row met, `μ ≥ 0`, `2σ_k Σ μ ≤ ρ` per bounded output, and the box, rate and passivity
+    /// bounds met. Otherwise `None`, and Clarabel solves.
+    fn warm_start(&mut self) -> Option<u32> {
+        let no = self.out.len();
+        if no == 0 || self.warm.gram.nrows() != no || !self.settings.soft.warm_start {
+            return None;
+        }
+        let n = self.x.len();
+        let cons = &self.gains.settings.output_constraints;
+        let sgn = |k: usize| if k < no { 1.0 } else { -1.0 };
+        let viol = |y: &[f64], k: usize| sgn(k) * y[k % no] - cons[self.out[k % no].k].max_abs;
+        let tol = |k: usize| 1e-9 * self.sigma[self.out[k % no].k];
+        let mut w = std::mem::take(&mut self.warm.active);
+        w.retain(|&k| k < 2 * no);
+        let mut result = None;
+        for _ in 0..2 * MAX_ACTIVE {
+            let kk = w.len();
+            self.warm.x.copy_from_slice(&self.x_unc);
+            if kk > 0 {
+                let mut g = self.warm.g_w.as_mut().submatrix_mut(0, 0, kk, kk);
+                for (i, &a) in w.iter().enumerate() {
+                    for (j, &b) in w.iter().enumerate() {
+                        g[(i, j)] = sgn(a) * sgn(b) * self.warm.gram[(a % no, b % no)];
+                    }
+                }
+                let mut mu = self.warm.mu.as_mut().submatrix_mut(0, 0, kk, 1);
+                for (i, &a) in w.iter().enumerate() {
+                    mu[(i, 0)] = viol(&self.y_out, a);
+                }
+                let stack = faer::dyn_stack::MemStack::new(&mut self.warm.mem);
+                if faer::linalg::cholesky::llt::factor::cholesky_in_place(
+                    g.rb_mut(),
+                    Default::default(),
+                    faer::Par::Seq,
+                    stack,
+                    Default::default(),
+                )
+                .is_err()
+                {
+                    break;
+                }
+                let stack = faer::dyn_stack::MemStack::new(&mut self.warm.mem);
+                faer::linalg::cholesky::llt::solve::solve_in_place(
+                    g.as_ref(),
+                    mu.rb_mut(),
+                    faer::Par::Seq,
+                    stack,
+                );
+                let (imin, lmin) = (0..kk).fold((0, f64::INFINITY), |a, i| {
+                    if mu[(i, 0)] < a.1 { (i, mu[(i, 0)]) } else { a }
+                });
+                if lmin < 0.0 {
+                    w.remove(imin);
+                    continue;
+                }
+                for (i, &a) in w.iter().enumerate() {
+                    let f = mu[(i, 0)] * sgn(a);
+                    let col = self.warm.m.col(a % no);
+                    for v in 0..n {
+                        self.warm.x[v] -= f * col[v];
+                    }
+                }
+            }
+            // The bounded outputs at x: y_out + T_o (x − x_unc).
+            for v in 0..n {
+                self.warm.dx[v] = self.warm.x[v] - self.x_unc[v];
+            }
+            self.warm.y.copy_from_slice(&self.y_out);
+            mat_vec(
+                &self.tout,
+                &self.warm.dx,
+                &mut self.warm.y,
+                faer::Accum::Add,
+            );
+            let worst = (0..2 * no)
+                .filter(|&k| viol(&self.warm.y, k) > tol(k))
+                .max_by(|&a, &b| viol(&self.warm.y, a).total_cmp(&viol(&self.warm.y, b)));
+            if let Some(k) = worst {
+                if w.contains(&k) || w.len() >= MAX_ACTIVE {
+                    break;
+                }
+                w.push(k);
+                continue;
+            }
+            // A KKT point of the hard-bounded QP; is it the softened QP's, within the box?
+            let rho = Self::slack_penalty(&self.gains.h, self.scale, &self.settings.soft);
+            let mut exact = true;
+            for (c, sigma) in self.sigma.iter().enumerate() {
+                let sum: f64 = w
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, a)| self.out[**a % no].k == c)
+                    .map(|(i, _)| self.warm.mu[(i, 0)])
+                    .sum();
+                exact &= 2.0 * sigma * sum <= rho;
+            }
+            if exact && self.feasible(&self.warm.x, 0.0) {
+                self.x.copy_from_slice(&self.warm.x);
+                result = Some(u32::try_from(w.len()).unwrap_or(u32::MAX));
+            }
+            break;
+        }
+        if result.is_none() {
+            w.clear();
+        }
+        self.warm.active = w;
+        result
     }
 
     fn fallback(&mut self, solver: SolverStatus) -> ConstrainedStatus {
@@ -937,6 +1130,20 @@ impl ConstrainedGpc {
             for (k, e) in self.slack.iter_mut().enumerate() {
                 *e = (sx[n + k] * self.sigma[k]).max(0.0);
             }
+            // The active output rows, for the next step's warm start.
+            let no = self.out.len();
+            let (z, sl) = (&solver.solution.z, &solver.solution.s);
+            self.warm.active.clear();
+            for (r, row) in self.rows.iter().enumerate() {
+                let k = match *row {
+                    Row::OutUpper(o) => o,
+                    Row::OutLower(o) => no + o,
+                    _ => continue,
+                };
+                if z[r] > sl[r] && self.warm.active.len() < MAX_ACTIVE {
+                    self.warm.active.push(k);
+                }
+            }
             if !self.feasible(&self.x, tol) {
                 return self.fallback(SolverStatus::NumericalError);
             }
@@ -961,6 +1168,7 @@ impl ConstrainedGpc {
 
     /// Forgets all history.
     pub fn reset(&mut self) {
+        self.warm.active.clear();
         self.hist.reset();
         self.u_last.iter_mut().for_each(|v| *v = 0.0);
         self.u.iter_mut().for_each(|v| *v = 0.0);
