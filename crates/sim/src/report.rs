@@ -410,6 +410,7 @@ pub fn label(controller: &str) -> String {
         "gpc-preview" => "GPC preview".into(),
         "gpc-constrained" => "GPC constrained".into(),
         "bgpc" => "bGPC".into(),
+        "gpc-ride" => "GPC ride".into(),
         "skyhook" => "skyhook".into(),
         other => other.into(),
     }

@@ -161,15 +161,17 @@ pub fn plot_rect(origin: (i32, i32), size: (u32, u32)) -> (i32, i32, i32, i32) {
 /// Style slot that a label names, if any (case-insensitive keywords).
 ///
 /// Checked in this order: "open" → open loop, "constrain" → constrained,
-/// "bgpc"/"bilinear" → bGPC, "skyhook"/"sky-hook"/"sky hook" → skyhook,
-/// "preview" → preview, "explicit" → explicit, "implicit" → implicit.
+/// "bgpc"/"bilinear" → bGPC, "skyhook"/"sky-hook"/"sky hook" → skyhook, "ride" → the
+/// ride preset (the spare slot, so it never takes the open loop's black), "preview" →
+/// preview, "explicit" → explicit, "implicit" → implicit.
 fn keyword_slot(label: &str) -> Option<usize> {
     let l = label.to_lowercase();
-    let table: [(&[&str], usize); 7] = [
+    let table: [(&[&str], usize); 8] = [
         (&["open"], 0),
         (&["constrain"], 5),
         (&["bgpc", "bilinear"], 4),
         (&["skyhook", "sky-hook", "sky hook"], 6),
+        (&["ride"], 7),
         (&["preview"], 3),
         (&["explicit"], 2),
         (&["implicit"], 1),
@@ -183,7 +185,7 @@ fn keyword_slot(label: &str) -> Option<usize> {
 /// Styles for series with these labels, in the same order.
 ///
 /// Slots follow the report's controllers: 0 open loop (black), 1 implicit,
-/// 2 explicit, 3 preview, 4 bGPC, 5 constrained, 6 skyhook, 7 spare. A label
+/// 2 explicit, 3 preview, 4 bGPC, 5 constrained, 6 skyhook, 7 the ride preset. A label
 /// naming a controller (see the keywords of each slot: "open", "implicit",
 /// "explicit", "preview", "bgpc", "constrain", "skyhook") takes that slot if
 /// no earlier series took it; every other series takes the lowest free slot,
@@ -359,6 +361,14 @@ mod tests {
         assert_eq!(s[2].color, BLACK);
         assert_eq!(s[2].marker, Marker::Circle);
         assert_eq!(s[3].color, VERMILLION);
+    }
+
+    #[test]
+    fn the_ride_preset_never_takes_the_open_loops_black() {
+        // A panel without the open loop (force, power, effectiveness).
+        let s = assign_styles(&["GPC implicit", "GPC preview", "GPC ride"]);
+        assert_eq!(s[2].color, YELLOW);
+        assert!(s.iter().all(|x| x.color != BLACK));
     }
 
     #[test]
