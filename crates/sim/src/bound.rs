@@ -919,31 +919,13 @@ pub fn run_with(
                 source,
             })?;
         vehicle.sensors.measure(&*p, &mut y_true)?;
-        let accel = p.quantity(Quantity::HeaveAccel).unwrap_or(f64::NAN);
-        if !accel.is_finite() || accel.abs() > 1e4 {
-            return Err(SimError::Diverged {
-                run: label,
-                time_s: p.time_s(),
-                what: format!("body acceleration {accel:e} m/s²"),
-            });
-        }
+        let accel = crate::run::body_accel_checked(&*p, &label, 0.0)?;
         let t_end = p.time_s();
         let z_end = inputs.heights_m(t_end);
-        let rec = trace.push_step(t_end);
-        rec.outputs.copy_from_slice(&y_true);
-        *rec.body_accel_mps2 = accel;
-        // The same driver-point and contact signals as `run::run` records, so the bound is
-        // scored by the same metrics.
-        *rec.driver_accel_mps2 = crate::metrics::point_vertical_accel_mps2(
-            accel,
-            p.quantity(Quantity::PitchAccel).unwrap_or(0.0),
-            p.quantity(Quantity::RollAccel).unwrap_or(0.0),
-            setup.experiment.metrics.driver_x_m,
-            setup.experiment.metrics.driver_y_m,
-        );
-        *rec.pitch_rad = p.quantity(Quantity::Pitch).unwrap_or(0.0);
-        *rec.roll_rad = p.quantity(Quantity::Roll).unwrap_or(0.0);
-        *rec.heave_m = p.quantity(Quantity::Heave).unwrap_or(0.0);
+        let mut rec = trace.push_step(t_end);
+        // The same body, driver-point and contact signals as `run::run` records, so the
+        // bound is scored by the same metrics.
+        crate::run::record_body(&mut rec, &*p, &y_true, accel, &setup.experiment.metrics);
         pitch_accel.push(p.quantity(Quantity::PitchAccel).unwrap_or(0.0));
         for c in 0..nc {
             rec.wanted_n[c] = force[c];

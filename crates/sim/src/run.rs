@@ -14,7 +14,7 @@ use crate::sensing::Measurement;
 use crate::setup::Setup;
 use crate::trace::Trace;
 use vehicle_dyn::road::WheelInputs;
-use vehicle_dyn::{ForceElement, Quantity};
+use vehicle_dyn::{ForceElement, Plant, Quantity};
 
 /// What to run.
 #[derive(Debug, Clone)]
@@ -286,35 +286,15 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
 
         // Record the step's end (t_k+1).
         vehicle.sensors.measure(&*p, &mut y_true)?;
-        let accel = p.quantity(Quantity::HeaveAccel).unwrap_or(f64::NAN);
-        if !accel.is_finite() || accel.abs() > 1e4 {
-            return Err(SimError::Diverged {
-                run: label,
-                time_s: t0 + p.time_s(),
-                what: format!("body acceleration {accel:e} m/s²"),
-            });
-        }
+        let accel = body_accel_checked(&*p, &label, t0)?;
         let t_end = t0 + p.time_s();
         let z_end = inputs.heights_m(t_end);
         z_now = z_end;
         if let Some(q) = qp_step {
             trace.qp.push(q);
         }
-        let rec = trace.push_step(t_end);
-        rec.outputs.copy_from_slice(&y_true);
-        *rec.body_accel_mps2 = accel;
-        // The floor at the driver (decision 8): z̈ − x θ̈ + y φ̈ (the quarter car has no
-        // pitch or roll, so there it is the sprung mass's acceleration).
-        *rec.driver_accel_mps2 = crate::metrics::point_vertical_accel_mps2(
-            accel,
-            p.quantity(Quantity::PitchAccel).unwrap_or(0.0),
-            p.quantity(Quantity::RollAccel).unwrap_or(0.0),
-            e.metrics.driver_x_m,
-            e.metrics.driver_y_m,
-        );
-        *rec.pitch_rad = p.quantity(Quantity::Pitch).unwrap_or(0.0);
-        *rec.roll_rad = p.quantity(Quantity::Roll).unwrap_or(0.0);
-        *rec.heave_m = p.quantity(Quantity::Heave).unwrap_or(0.0);
+        let mut rec = trace.push_step(t_end);
+        record_body(&mut rec, &*p, &y_true, accel, &e.metrics);
         for c in 0..nc {
             // bGPC asks for a current; its wanted force is not defined.
             rec.wanted_n[c] = if bilinear { f64::NAN } else { wanted[c] };
@@ -337,6 +317,45 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
     }
     trace.law = stats;
     Ok(trace)
+}
+
+/// The body acceleration at the CG at the end of a step, m/s², or the divergence error
+/// (not finite, or beyond 1e4 m/s²). `t0` is the clock offset of a rebuilt plant.
+pub(crate) fn body_accel_checked(p: &dyn Plant, run: &str, t0: f64) -> Result<f64, SimError> {
+    let accel = p.quantity(Quantity::HeaveAccel).unwrap_or(f64::NAN);
+    if !accel.is_finite() || accel.abs() > 1e4 {
+        return Err(SimError::Diverged {
+            run: run.to_owned(),
+            time_s: t0 + p.time_s(),
+            what: format!("body acceleration {accel:e} m/s²"),
+        });
+    }
+    Ok(accel)
+}
+
+/// Records the body at a step's end: the outputs, the CG acceleration, the floor at the
+/// driver (decision 8: z̈ − x θ̈ + y φ̈; the quarter car has no pitch or roll, so there it is
+/// the sprung mass's acceleration) and the attitude. Shared by every loop that fills a
+/// trace, so all are scored alike.
+pub(crate) fn record_body(
+    rec: &mut crate::trace::StepMut<'_>,
+    p: &dyn Plant,
+    y: &[f64],
+    accel: f64,
+    m: &crate::config::MetricsSection,
+) {
+    rec.outputs.copy_from_slice(y);
+    *rec.body_accel_mps2 = accel;
+    *rec.driver_accel_mps2 = crate::metrics::point_vertical_accel_mps2(
+        accel,
+        p.quantity(Quantity::PitchAccel).unwrap_or(0.0),
+        p.quantity(Quantity::RollAccel).unwrap_or(0.0),
+        m.driver_x_m,
+        m.driver_y_m,
+    );
+    *rec.pitch_rad = p.quantity(Quantity::Pitch).unwrap_or(0.0);
+    *rec.roll_rad = p.quantity(Quantity::Roll).unwrap_or(0.0);
+    *rec.heave_m = p.quantity(Quantity::Heave).unwrap_or(0.0);
 }
 
 /// What a constrained law did in one step, for the MCAP log.
