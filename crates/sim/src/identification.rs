@@ -381,9 +381,7 @@ pub fn simulate_bilinear(
     })?;
     let inputs = WheelInputs::new(road.clone(), id.speed_kmh / 3.6, vehicle.wheelbase_m());
     let mut rng = ChaCha8Rng::seed_from_u64(id.seed ^ 0xb11_1ea7);
-    let mut elements: Vec<crate::mr_element::MrElement> = (0..nc)
-        .map(|_| crate::mr_element::MrElement::hmmwv(0.0))
-        .collect();
+    let mut elements = vehicle.mr_elements(0.0);
     let (lo, hi) = mr_damper::DamperModel::current_limits(elements[0].damper());
     let mut u = Mat::zeros(l, nc);
     let mut y = Mat::zeros(l, ns + nc);

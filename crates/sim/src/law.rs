@@ -354,14 +354,16 @@ impl Design {
 }
 
 /// Passivity bounds for the constrained law from the MR damper's field-off slope and
-/// controllable force (Bingham-type, `gpc.md` §6).
+/// controllable force (Bingham-type, `gpc.md` §6), at the wheel of a damper mounted with
+/// motion ratio `r`: slope × r², force × r.
 #[must_use]
-pub fn mr_passivity(damper: &mr_damper::BidirectionalPmDamper) -> Passivity {
+pub fn mr_passivity(damper: &mr_damper::BidirectionalPmDamper, motion_ratio: f64) -> Passivity {
     let (_, hi) = damper.yield_force_range_n();
-    let c_off = (damper.viscous_force_n(1.0)).abs();
+    let r = motion_ratio;
+    let c_off = r * r * (damper.viscous_force_n(1.0)).abs();
     Passivity {
         c_off,
-        f_controllable: hi,
+        f_controllable: r * hi,
         v_epsilon: 1e-3,
         mode: PassivityMode::FirstMove,
     }

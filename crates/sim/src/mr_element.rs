@@ -12,8 +12,14 @@ const _: () = assert!(ELEMENT_STATES >= 2);
 
 /// A bidirectional permanent-magnet MR damper behind its coil driver, as a force element.
 ///
-/// Element state: `[z, i, 0, 0]` with `z` the damper's Dahl variable and `i` the coil
-/// current in A. The command (current set-point, or power loss) is set between steps.
+/// The damper acts along the strut, as the stock damper it replaces: with motion ratio `r`
+/// (strut/wheel, [`MrElement::with_motion_ratio`]) its stroke and stroke velocity are `r`
+/// times the wheel's, and the force at the wheel is `r` times the strut force, so its
+/// damping at the wheel is `r²` times the strut's (the stock dampers' rule, decision 9).
+///
+/// Element state: `[z, i, 0, 0]` with `z` the damper's Dahl variable (at the strut) and `i`
+/// the coil current in A. The command (current set-point, or power loss) is set between
+/// steps.
 ///
 /// ```
 /// use sim::mr_element::MrElement;
@@ -29,6 +35,8 @@ pub struct MrElement {
     coil: CoilDriver,
     command: CoilCommand,
     state: ElementState,
+    /// Strut stroke per wheel stroke (dimensionless).
+    motion_ratio: f64,
 }
 
 impl MrElement {
@@ -43,7 +51,25 @@ impl MrElement {
             coil: mr_damper::presets::default_coil(),
             command: CoilCommand::CurrentSetPoint(i),
             state: [0.0, i, 0.0, 0.0],
+            motion_ratio: 1.0,
         }
+    }
+
+    /// The same damper mounted with motion ratio `r` (strut stroke per wheel stroke, > 0;
+    /// 1, the default, makes it a wheel-rate damper). Non-positive or non-finite values
+    /// keep 1.
+    #[must_use]
+    pub fn with_motion_ratio(mut self, r: f64) -> Self {
+        if r.is_finite() && r > 0.0 {
+            self.motion_ratio = r;
+        }
+        self
+    }
+
+    /// The motion ratio (strut stroke per wheel stroke).
+    #[must_use]
+    pub fn motion_ratio(&self) -> f64 {
+        self.motion_ratio
     }
 
     /// The damper model.
@@ -88,9 +114,9 @@ impl MrElement {
         self.state[1]
     }
 
-    /// The current set-point that makes the damper's force closest to `wanted_n` (N) at
-    /// the stroke and stroke velocity now, with the force it aims for (the wanted force
-    /// clipped into the achievable interval).
+    /// The current set-point that makes the damper's force at the wheel closest to
+    /// `wanted_n` (N, at the wheel) at the wheel stroke and stroke velocity now, with the
+    /// wheel force it aims for (the wanted force clipped into the achievable interval).
     #[must_use]
     pub fn current_for(
         &self,
@@ -98,22 +124,23 @@ impl MrElement {
         stroke_velocity_mps: f64,
         wanted_n: f64,
     ) -> (f64, f64) {
+        let r = self.motion_ratio;
+        let (x, v, f) = (r * stroke_m, r * stroke_velocity_mps, wanted_n / r);
         let s = PmState { z: self.state[0] };
-        let bounds = self.damper.force_bounds(&s, stroke_m, stroke_velocity_mps);
-        let i = self
-            .damper
-            .current_for_force(&s, stroke_m, stroke_velocity_mps, wanted_n)
-            .unwrap_or(0.0);
-        (i, bounds.clip(wanted_n))
+        let bounds = self.damper.force_bounds(&s, x, v);
+        let i = self.damper.current_for_force(&s, x, v, f).unwrap_or(0.0);
+        (i, r * bounds.clip(f))
     }
 
-    /// The force at the current state, N.
+    /// The force at the wheel at the current state, N, for the wheel stroke (m) and stroke
+    /// velocity (m/s).
     #[must_use]
     pub fn force_n(&self, stroke_m: f64, stroke_velocity_mps: f64) -> f64 {
-        self.damper.force(
+        let r = self.motion_ratio;
+        r * self.damper.force(
             &PmState { z: self.state[0] },
-            stroke_m,
-            stroke_velocity_mps,
+            r * stroke_m,
+            r * stroke_velocity_mps,
             self.state[1],
         )
     }
@@ -138,11 +165,15 @@ impl ForceElement for MrElement {
     ) -> f64 {
         let s = PmState { z: state[0] };
         let i = state[1];
-        let ds = self
-            .damper
-            .state_derivative(&s, stroke_m, stroke_velocity_mps, i);
+        let r = self.motion_ratio;
+        let (x, v) = (r * stroke_m, r * stroke_velocity_mps);
+        let ds = self.damper.state_derivative(&s, x, v, i);
         state_rate[0] = ds.z;
         state_rate[1] = self.coil.current_derivative_aps(i, self.command);
-        self.damper.force(&s, stroke_m, stroke_velocity_mps, i)
+        r * self.damper.force(&s, x, v, i)
+    }
+
+    fn max_slope_ns_per_m(&self) -> f64 {
+        self.motion_ratio * self.motion_ratio * self.damper.max_damping_slope_nspm()
     }
 }

@@ -81,8 +81,7 @@ pub fn run(setup: &Setup, spec: &RunSpec) -> Result<Trace, SimError> {
     let inputs = WheelInputs::new(spec.road.clone(), speed, vehicle.wheelbase_m());
 
     let mut elements: Vec<MrElement> = if semi_active {
-        let i0 = e.mr_damper.passive_current_a;
-        (0..nc).map(|_| MrElement::hmmwv(i0)).collect()
+        vehicle.mr_elements(e.mr_damper.passive_current_a)
     } else {
         Vec::new()
     };

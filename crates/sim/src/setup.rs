@@ -89,7 +89,10 @@ impl Setup {
             v
         });
         let sky = vehicle.skyhook_coefficients(e.skyhook.c_sky_ns_per_m, e.skyhook.damping_ratio);
-        let passivity = Some(law::mr_passivity(&mr_damper::presets::hmmwv_bidirectional()));
+        let passivity = Some(law::mr_passivity(
+            &mr_damper::presets::hmmwv_bidirectional(),
+            vehicle.motion_ratio(0),
+        ));
         let mut designs = BTreeMap::new();
         for c in controllers {
             designs.insert(

@@ -151,6 +151,50 @@ impl Vehicle {
         }
     }
 
+    /// Motion ratio (strut stroke per wheel stroke) of a corner (FL, FR, RL, RR; 0 for the
+    /// quarter car).
+    #[must_use]
+    pub fn motion_ratio(&self, corner: usize) -> f64 {
+        match &self.params {
+            VehicleParams::Full(p) if corner < 2 => p.front.suspension.motion_ratio,
+            VehicleParams::Full(p) => p.rear.suspension.motion_ratio,
+            VehicleParams::Quarter(p) => p.suspension.motion_ratio,
+        }
+    }
+
+    /// The MR dampers of the semi-active vehicle, one per corner at its motion ratio, at
+    /// coil current `current_a` (A).
+    #[must_use]
+    pub fn mr_elements(&self, current_a: f64) -> Vec<crate::mr_element::MrElement> {
+        (0..self.n_corners())
+            .map(|c| {
+                crate::mr_element::MrElement::hmmwv(current_a)
+                    .with_motion_ratio(self.motion_ratio(c))
+            })
+            .collect()
+    }
+
+    /// The integrator of the semi-active vehicle: the configured one, with more substeps if
+    /// the MR damper's steepest slope at the wheel needs them to stay stable
+    /// ([`vehicle_dyn::integrate::stable_substeps`] on the lightest unsprung mass).
+    #[must_use]
+    pub fn semi_active_integrator(&self, params: &VehicleParams) -> Integrator {
+        use vehicle_dyn::ForceElement;
+        let slope = self
+            .mr_elements(0.0)
+            .iter()
+            .map(ForceElement::max_slope_ns_per_m)
+            .fold(0.0f64, f64::max);
+        let mass = match params {
+            VehicleParams::Full(p) => p.front.unsprung_mass_kg.min(p.rear.unsprung_mass_kg),
+            VehicleParams::Quarter(p) => p.unsprung_mass_kg,
+        };
+        let dt = self.integrator.control_period_s();
+        let n =
+            vehicle_dyn::integrate::stable_substeps(dt, slope, mass, self.integrator.substeps());
+        Integrator::new(dt, n).unwrap_or(self.integrator)
+    }
+
     /// Bump-stop clearance, m: the smallest compression or rebound travel of any corner.
     #[must_use]
     pub fn stop_clearance_m(&self) -> f64 {
@@ -189,6 +233,11 @@ impl Vehicle {
         params: &VehicleParams,
         semi_active: bool,
     ) -> Result<AnyPlant, vehicle_dyn::ParamError> {
+        let integrator = if semi_active {
+            self.semi_active_integrator(params)
+        } else {
+            self.integrator
+        };
         Ok(match params {
             VehicleParams::Full(p) => {
                 let p = if semi_active {
@@ -196,7 +245,7 @@ impl Vehicle {
                 } else {
                     p.clone()
                 };
-                AnyPlant::Full(FullCar::new(&p, self.integrator)?)
+                AnyPlant::Full(FullCar::new(&p, integrator)?)
             }
             VehicleParams::Quarter(p) => {
                 let mut p = p.clone();
@@ -204,7 +253,7 @@ impl Vehicle {
                     p.suspension.damper_compression_strut_ns_per_m = 0.0;
                     p.suspension.damper_rebound_strut_ns_per_m = 0.0;
                 }
-                AnyPlant::Quarter(QuarterCar::new(&p, self.integrator)?)
+                AnyPlant::Quarter(QuarterCar::new(&p, integrator)?)
             }
         })
     }

@@ -47,6 +47,13 @@ pub trait ForceElement {
     /// Store the internal state at the end of a step.
     fn set_state(&mut self, _state: &ElementState) {}
 
+    /// The steepest slope `|dF/dv|` of the element's force at the wheel, N·s/m (0: none
+    /// known). The integrator's substep must resolve it: see
+    /// [`crate::integrate::stable_substeps`].
+    fn max_slope_ns_per_m(&self) -> f64 {
+        0.0
+    }
+
     /// Force on the body (N, + up) at stroke `stroke_m` (m) and stroke velocity
     /// `stroke_velocity_mps` (m/s) with internal state `state`; writes the state's time
     /// derivative into `state_rate` (entries not used must be set to zero, which is how

@@ -105,3 +105,33 @@ pub fn rk4_step_between<const N: usize>(
 pub fn stage_times(t0: f64, t1: f64) -> [f64; 3] {
     [t0, t0 + 0.5 * (t1 - t0), t1]
 }
+
+/// Substeps per control period that keep RK4 stable, with a factor-2 margin, on a damping
+/// of `slope_ns_per_m` (N·s/m, the steepest `dF/dv` of a force element at the wheel) acting
+/// on a mass of `mass_kg` (the lightest unsprung mass): the mode `λ = −c/m` needs
+/// `h·|λ| ≤ 2.785` (RK4's stability limit on the negative real axis), so `h ≤ 1.39·m/c`.
+/// At least `min_substeps`.
+///
+/// ```
+/// use vehicle_dyn::integrate::stable_substeps;
+/// // The MR damper's 8.14e5 N·s/m strut slope at a 0.49 motion ratio, 100 kg unsprung.
+/// assert_eq!(stable_substeps(0.01, 0.49 * 0.49 * 8.14e5, 100.0, 10), 15);
+/// assert_eq!(stable_substeps(0.01, 0.0, 100.0, 10), 10);
+/// ```
+pub fn stable_substeps(
+    control_period_s: f64,
+    slope_ns_per_m: f64,
+    mass_kg: f64,
+    min_substeps: usize,
+) -> usize {
+    if !(slope_ns_per_m > 0.0 && mass_kg > 0.0 && control_period_s > 0.0) {
+        return min_substeps;
+    }
+    let h_max = 0.5 * 2.785 * mass_kg / slope_ns_per_m;
+    let n = (control_period_s / h_max).ceil();
+    if n.is_finite() && n < 1e6 {
+        min_substeps.max(n as usize)
+    } else {
+        min_substeps
+    }
+}
