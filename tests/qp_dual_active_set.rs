@@ -248,3 +248,46 @@ fn degenerate_rows_agree_with_clarabel() {
         assert!(diff <= 1e-6, "seed {seed}: differs from Clarabel by {diff}");
     }
 }
+
+#[test]
+fn a_new_hessian_set_in_place_solves_as_a_fresh_solver() {
+    // Second method: the same problem set up from scratch.
+    let n = 6;
+    let a = faer::Mat::from_fn(2 * n, n, |r, c| {
+        if r == c {
+            1.0
+        } else if r == n + c {
+            -1.0
+        } else {
+            0.0
+        }
+    });
+    let b: Vec<f64> = (0..2 * n).map(|r| if r < n { 0.3 } else { 0.2 }).collect();
+    let mut reused =
+        DualActiveSet::new(faer::Mat::<f64>::identity(n, n).as_ref(), a.as_ref()).unwrap();
+    for seed in 0..5u64 {
+        let m = faer::Mat::from_fn(n, n, |r, c| {
+            ((r * 7 + c * 3 + seed as usize * 5) % 11) as f64 - 5.0
+        });
+        let p = m.transpose() * &m + faer::Mat::<f64>::identity(n, n);
+        let q: Vec<f64> = (0..n)
+            .map(|i| 40.0 * (i as f64 - 2.5) * (seed as f64 + 1.0))
+            .collect();
+        reused.set_hessian(p.as_ref()).unwrap();
+        reused.solve(&q, &b, 100, 1e-12).unwrap();
+        let mut fresh = DualActiveSet::new(p.as_ref(), a.as_ref()).unwrap();
+        fresh.solve(&q, &b, 100, 1e-12).unwrap();
+        for (x, y) in reused.solution().iter().zip(fresh.solution()) {
+            assert!((x - y).abs() <= 1e-10, "seed {seed}: {x} vs {y}");
+        }
+        assert!(
+            !reused.active().is_empty(),
+            "seed {seed}: the example should bind"
+        );
+    }
+    let not_pd = -faer::Mat::<f64>::identity(n, n);
+    assert_eq!(
+        reused.set_hessian(not_pd.as_ref()),
+        Err(DualQpError::NotPositiveDefinite)
+    );
+}

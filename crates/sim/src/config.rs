@@ -651,6 +651,54 @@ impl Default for ResponseMatchSection {
     }
 }
 
+/// How bGPC commands the MR damper.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BgpcForm {
+    /// The damping coefficient `c ≥ c_off` of each damper, the bilinear product `−c·v` with
+    /// the stroke velocity the damper force, through the MR inverse (the default;
+    /// `docs/semi-active.md` §7).
+    #[default]
+    Coefficient,
+    /// The coil current of each damper, with the report's bilinear model `u ⊗ y` of
+    /// `gpc.md` §5.1 (kept for the diagnosis: its model cannot represent the damper).
+    Current,
+}
+
+/// `[bgpc]`: bilinear GPC on the MR damper.
+///
+/// In the coefficient form the model is the semi-active ride model (body accelerations,
+/// strokes and stroke velocities, from the realised damper force, identified on the MR
+/// vehicle), and the law's horizons and weights are `[ride]`'s semi-active ones.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BgpcSection {
+    /// What the law commands (default `"coefficient"`).
+    pub form: BgpcForm,
+    /// Coefficient form: the road information the law uses (`"implicit"`: none,
+    /// `"explicit"`: the last measured heights held, `"preview"`: the heights ahead;
+    /// default preview).
+    pub variant: gpc_core::control::Variant,
+    /// Coefficient form: solve–re-predict passes per step (default 1, frozen coupling at the
+    /// last step's plan; `docs/semi-active.md` §7 shows why more do not converge).
+    pub passes: usize,
+    /// Coefficient form: the weight on the damper force, per N² per sample (default 1e-7,
+    /// half `[ride] semi_active_r1`: the coefficient form plans only forces a damper gives,
+    /// so it may lean on them harder; tuned on the Perryman 3 surrogate, §7).
+    pub r1: f64,
+}
+
+impl Default for BgpcSection {
+    fn default() -> Self {
+        Self {
+            form: BgpcForm::Coefficient,
+            variant: gpc_core::control::Variant::Preview,
+            passes: 1,
+            r1: 1e-7,
+        }
+    }
+}
+
 /// `[skyhook]`: the skyhook baseline.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -793,6 +841,8 @@ pub struct Experiment {
     pub metrics: MetricsSection,
     /// The report's response-matched protocol.
     pub response_match: ResponseMatchSection,
+    /// Bilinear GPC on the MR damper.
+    pub bgpc: BgpcSection,
     /// Directory relative paths are resolved against (the experiment file's directory);
     /// not part of the file.
     #[serde(skip)]
@@ -1217,6 +1267,13 @@ impl Experiment {
         }
 
         self.validate_response_match()?;
+        if !(1..=20).contains(&self.bgpc.passes) {
+            return Err(self.invalid(
+                "bgpc.passes",
+                format!("must lie in 1..=20, got {}", self.bgpc.passes),
+            ));
+        }
+        positive_finite(self, "bgpc.r1", self.bgpc.r1)?;
 
         let mut names = std::collections::BTreeSet::new();
         for (i, r) in self.road.iter().enumerate() {

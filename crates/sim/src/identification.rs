@@ -52,6 +52,8 @@ pub struct IdentifiedModels {
     /// The ride preset's model (outputs `y_ride`, the road as measured disturbance), when
     /// `gpc-ride` is run.
     pub ride: Option<ArxModel>,
+    /// bGPC's models in the coefficient form, when it is run.
+    pub damper: Option<DamperModels>,
     /// The data they were fitted to.
     pub data: IdData,
     /// Fits on a held-out experiment (the same experiment with the next seed), by model
@@ -250,12 +252,28 @@ pub fn simulate_semi_active(
     samples: usize,
     seed: u64,
 ) -> Result<IdData, SimError> {
+    simulate_semi_active_with(e, vehicle, &vehicle.ride_sensors, road, samples, seed)
+}
+
+/// [`simulate_semi_active`] recording `ride` as the ride outputs (`y_ride`): bGPC's model
+/// takes [`Vehicle::damper_sensors`] whatever the actuator of the experiment.
+///
+/// # Errors
+/// The plant fails to step.
+pub fn simulate_semi_active_with(
+    e: &Experiment,
+    vehicle: &Vehicle,
+    ride: &vehicle_dyn::SensorModel,
+    road: &Road,
+    samples: usize,
+    seed: u64,
+) -> Result<IdData, SimError> {
     use rand::Rng;
     use vehicle_dyn::{ForceElement, Quantity};
     let id = &e.identification;
     let nc = vehicle.n_corners();
     let m = vehicle.sensors.len();
-    let mr = vehicle.ride_sensors.len();
+    let mr = ride.len();
     let l = samples;
     let mut plant = vehicle.plant(true).map_err(|source| ConfigError::Vehicle {
         file: e.source.clone(),
@@ -296,7 +314,7 @@ pub fn simulate_semi_active(
                 source,
             })?;
         vehicle.sensors.measure(&*p, &mut out)?;
-        vehicle.ride_sensors.measure(&*p, &mut out_ride)?;
+        ride.measure(&*p, &mut out_ride)?;
         let z = inputs.heights_m(p.time_s());
         for j in 0..m {
             y[(k, j)] = out[j];
@@ -318,7 +336,7 @@ pub fn simulate_semi_active(
         d,
         output_names: channel_names(&vehicle.sensors),
         y_ride,
-        ride_names: channel_names(&vehicle.ride_sensors),
+        ride_names: channel_names(ride),
     })
 }
 
@@ -356,6 +374,7 @@ pub fn fit(e: &Experiment, data: IdData) -> Result<IdentifiedModels, SimError> {
         with_disturbance,
         bilinear: None,
         ride: None,
+        damper: None,
         data,
         held_out: std::collections::BTreeMap::new(),
     })
@@ -367,10 +386,49 @@ pub fn fit(e: &Experiment, data: IdData) -> Result<IdentifiedModels, SimError> {
 /// # Errors
 /// The data has no ride outputs (read from a file), or the fit fails.
 pub fn fit_ride(e: &Experiment, data: &IdData) -> Result<ArxModel, SimError> {
-    let (m, rc, rd) = (data.y_ride.ncols(), data.u.ncols(), data.d.ncols());
+    fit_ride_outputs(e, data, true, "ride model (gpc-ride)")
+}
+
+/// bGPC's models on the MR vehicle (coefficient form): the ride outputs with the stroke
+/// velocities from the realised damper force.
+#[derive(Debug, Clone)]
+pub struct DamperModels {
+    /// With the road heights as measured disturbances (explicit and preview bGPC).
+    pub with_road: ArxModel,
+    /// Without them (implicit bGPC).
+    pub implicit: ArxModel,
+}
+
+/// Fits [`DamperModels`] to data from [`simulate_semi_active_with`] and
+/// [`Vehicle::damper_sensors`].
+///
+/// # Errors
+/// As [`fit_ride`].
+pub fn fit_damper(e: &Experiment, data: &IdData) -> Result<DamperModels, SimError> {
+    Ok(DamperModels {
+        with_road: fit_ride_outputs(e, data, true, "bGPC model with the road")?,
+        implicit: fit_ride_outputs(e, data, false, "bGPC model without the road")?,
+    })
+}
+
+/// The ride outputs' model, with or without the road as measured disturbances.
+fn fit_ride_outputs(
+    e: &Experiment,
+    data: &IdData,
+    with_road: bool,
+    what: &str,
+) -> Result<ArxModel, SimError> {
+    let (m, rc) = (data.y_ride.ncols(), data.u.ncols());
+    let rd = if with_road { data.d.ncols() } else { 0 };
+    let none = Mat::<f64>::zeros(data.u.nrows(), 0);
+    let d = if with_road {
+        data.d.as_ref()
+    } else {
+        none.as_ref()
+    };
     if m == 0 {
         return Err(SimError::Identification {
-            what: "ride model (gpc-ride)".into(),
+            what: what.into(),
             source: gpc_core::IdentificationError::InvalidSpec {
                 field: "outputs",
                 reason: "the identification data has no ride outputs (strokes and body \
@@ -381,8 +439,7 @@ pub fn fit_ride(e: &Experiment, data: &IdData) -> Result<ArxModel, SimError> {
     }
     identify(
         &ArxSpec::new(e.gpc.order, m, rc).disturbances(rd),
-        &[IdExperiment::new(data.u.as_ref(), data.y_ride.as_ref())
-            .with_disturbances(data.d.as_ref())],
+        &[IdExperiment::new(data.u.as_ref(), data.y_ride.as_ref()).with_disturbances(d)],
     )
     .and_then(|model| {
         model.with_metadata(ModelMetadata {
@@ -393,7 +450,7 @@ pub fn fit_ride(e: &Experiment, data: &IdData) -> Result<ArxModel, SimError> {
         })
     })
     .map_err(|source| SimError::Identification {
-        what: "ride model (gpc-ride)".into(),
+        what: what.into(),
         source,
     })
 }

@@ -6,9 +6,9 @@ use crate::error::SimError;
 use crate::identification::IdentifiedModels;
 use gpc_core::ArxModel;
 use gpc_core::control::{
-    AdaptiveGpc, AdaptiveSettings, BilinearGpc, BilinearSettings, ConstrainedGpc,
-    ConstraintSettings, GpcController, GpcGains, GpcSettings, Horizons, OutputConstraint,
-    Passivity, PassivityMode, SoftConstraints, Variant, Weight,
+    AdaptiveGpc, AdaptiveSettings, BilinearGpc, BilinearSettings, CoefficientGpc,
+    CoefficientSettings, ConstrainedGpc, ConstraintSettings, GpcController, GpcGains, GpcSettings,
+    Horizons, OutputConstraint, Passivity, PassivityMode, SoftConstraints, Variant, Weight,
 };
 
 /// A designed controller, ready to be instantiated for a run.
@@ -30,6 +30,9 @@ pub enum Design {
     Constrained(Box<GpcGains>, Box<ConstraintSettings>),
     /// Bilinear GPC commanding MR coil currents.
     Bilinear(Box<BilinearGpc>),
+    /// Bilinear GPC commanding the damping coefficients (the damper force `−c·v` goes
+    /// through the inverse).
+    Coefficient(Box<CoefficientGpc>),
     /// Adaptive linear GPC (online identification and redesign).
     Adaptive(Box<AdaptiveGpc>),
     /// The ride preset: constrained preview GPC on the ride model (ride sensors).
@@ -55,6 +58,9 @@ pub enum Law {
     Constrained(Box<ConstrainedGpc>),
     /// Bilinear GPC (outputs: sensors then stroke velocities; command: coil currents, A).
     Bilinear(Box<BilinearGpc>),
+    /// Bilinear GPC in damping coefficients (outputs: the damper sensors, the ride channels
+    /// with the stroke velocities; returns the damper force −c·v, N).
+    Coefficient(Box<CoefficientGpc>),
     /// Adaptive linear GPC.
     Adaptive(Box<AdaptiveGpc>),
     /// The ride preset (outputs: the vehicle's ride sensors).
@@ -141,8 +147,51 @@ fn design_ride(
     let bound = r
         .constrain_travel
         .then(|| r.travel_limit_m.unwrap_or(stop_clearance_m) - r.travel_margin_m);
+    let settings = ride_law_settings(
+        e,
+        n_accel,
+        n_travel,
+        n_velocity,
+        bound,
+        e.actuator.kind == ActuatorKind::MrDamper,
+    );
+    let err = |source| SimError::Control {
+        controller: ControllerKind::GpcRide.name().into(),
+        source,
+    };
+    let g = GpcGains::new(model, &settings).map_err(err)?;
+    let mut s = ConstraintSettings::symmetric(g.n_controls, e.actuator.force_limit_n);
+    s.soft = SoftConstraints {
+        penalty: r.slack_penalty,
+        stride: r.constraint_stride,
+        horizon: Some(r.constraint_horizon),
+    };
+    if let Some(mut p) = semi_active {
+        p.mode = PassivityMode::Sequential {
+            velocity_outputs: (n_accel + n_travel..n_accel + n_travel + n_velocity).collect(),
+            passes: 2,
+        };
+        s.passivity = Some(p);
+    }
+    // Checked here, once, rather than in every run's instantiation.
+    ConstrainedGpc::new(g.clone(), s.clone()).map_err(err)?;
+    Ok(Design::Ride(Box::new(g), Box::new(s)))
+}
+
+/// The ride law's GPC settings for a model of `n_accel` body accelerations, `n_travel`
+/// strokes and `n_velocity` stroke velocities (unweighted), with the travel bound `bound`;
+/// `semi_active`: `[ride]`'s weights for a damper, with the driver's floor weighted.
+fn ride_law_settings(
+    e: &Experiment,
+    n_accel: usize,
+    n_travel: usize,
+    n_velocity: usize,
+    bound: Option<f64>,
+    semi_active: bool,
+) -> GpcSettings {
+    let r = &e.ride;
     let tuned;
-    let r = if e.actuator.kind == ActuatorKind::MrDamper {
+    let r = if semi_active {
         tuned = RideSection {
             r1: r.semi_active_r1,
             q_accel: r.semi_active_q_accel.clone(),
@@ -155,7 +204,7 @@ fn design_ride(
     let mut settings = ride_settings(r, n_accel, n_travel, bound);
     if let Weight::Diagonal(q) = &mut settings.q1 {
         q.extend(std::iter::repeat_n(0.0, n_velocity));
-        let w = if e.actuator.kind == ActuatorKind::MrDamper {
+        let w = if semi_active {
             r.semi_active_q_driver
         } else {
             0.0
@@ -184,27 +233,57 @@ fn design_ride(
             );
         }
     }
-    let err = |source| SimError::Control {
-        controller: ControllerKind::GpcRide.name().into(),
+    settings
+}
+
+/// bGPC in damping coefficients (`[bgpc] form = "coefficient"`) on its model of the MR
+/// vehicle (outputs: body accelerations, strokes, stroke velocities; input: the damper
+/// force at the wheel): `[ride]`'s semi-active weights and horizons with `[bgpc] r1`, one
+/// move per sample for the prediction and `[ride] move_blocks` for the coefficient,
+/// bounded by the damper's range (`bounds`).
+fn design_coefficient(
+    e: &Experiment,
+    m: &IdentifiedModels,
+    n_corners: usize,
+    bounds: Option<Passivity>,
+) -> Result<Design, SimError> {
+    let err = |message: &str| SimError::Metrics {
+        run: ControllerKind::Bgpc.name().into(),
+        message: message.into(),
+    };
+    let d = m.damper.as_ref().ok_or_else(|| {
+        err("bGPC's coefficient form needs its model of the MR vehicle, identified from the simulated experiment (not from identification.data_file)")
+    })?;
+    let bounds = bounds.ok_or_else(|| err("bGPC needs the MR damper's bounds"))?;
+    let model = if e.bgpc.variant == Variant::Implicit {
+        &d.implicit
+    } else {
+        &d.with_road
+    };
+    let n_out = model.n_outputs();
+    let n_accel = n_out.saturating_sub(2 * n_corners);
+    let mut settings = ride_law_settings(e, n_accel, n_corners, n_corners, None, true);
+    settings.variant = e.bgpc.variant;
+    settings.r1 = Weight::Scalar(e.bgpc.r1);
+    settings.horizons.control = settings.horizons.prediction;
+    settings.move_blocks.clear();
+    let cerr = |source| SimError::Control {
+        controller: ControllerKind::Bgpc.name().into(),
         source,
     };
-    let g = GpcGains::new(model, &settings).map_err(err)?;
-    let mut s = ConstraintSettings::symmetric(g.n_controls, e.actuator.force_limit_n);
-    s.soft = SoftConstraints {
-        penalty: r.slack_penalty,
-        stride: r.constraint_stride,
-        horizon: Some(r.constraint_horizon),
-    };
-    if let Some(mut p) = semi_active {
-        p.mode = PassivityMode::Sequential {
-            velocity_outputs: (n_accel + n_travel..n_accel + n_travel + n_velocity).collect(),
-            passes: 2,
-        };
-        s.passivity = Some(p);
-    }
-    // Checked here, once, rather than in every run's instantiation.
-    ConstrainedGpc::new(g.clone(), s.clone()).map_err(err)?;
-    Ok(Design::Ride(Box::new(g), Box::new(s)))
+    let gains = GpcGains::new(model, &settings).map_err(cerr)?;
+    let c = CoefficientGpc::new(
+        gains,
+        CoefficientSettings {
+            coupling: (n_out - n_corners..n_out).collect(),
+            move_blocks: e.ride.move_blocks.clone(),
+            bounds,
+            passes: e.bgpc.passes,
+            ..CoefficientSettings::default()
+        },
+    )
+    .map_err(cerr)?;
+    Ok(Design::Coefficient(Box::new(c)))
 }
 
 fn gains(
@@ -390,6 +469,14 @@ fn design_fixed<'a>(
                 message: "gpc-ride is designed from the ride model".into(),
             });
         }
+        ControllerKind::Bgpc if e.bgpc.form == crate::config::BgpcForm::Coefficient => {
+            design_coefficient(
+                e,
+                need(models)?,
+                baselines.skyhook.len(),
+                semi_active_bounds,
+            )?
+        }
         ControllerKind::Bgpc => {
             let model = need(models)?
                 .bilinear
@@ -440,6 +527,11 @@ impl Design {
                 b.reset();
                 Law::Bilinear(b)
             }
+            Design::Coefficient(b) => {
+                let mut b = b.clone();
+                b.reset();
+                Law::Coefficient(b)
+            }
             Design::Adaptive(a) => Law::Adaptive(a.clone()),
             Design::Ride(g, s) => Law::Ride(Box::new(
                 ConstrainedGpc::new((**g).clone(), (**s).clone()).map_err(|source| {
@@ -467,6 +559,7 @@ impl Design {
             Design::Gpc(g) => g.export().preview,
             Design::Adaptive(a) => a.controller().export().preview,
             Design::Constrained(g, _) | Design::Ride(g, _) => g.preview(),
+            Design::Coefficient(b) => b.gains().preview(),
             _ => 0,
         }
     }

@@ -86,6 +86,7 @@ pub fn run_with(setup: &Setup, spec: &RunSpec, design: &Design) -> Result<Trace,
         })
     })?;
     let mut law = design.instantiate(spec.controller.name())?;
+    let commands_current = commands_current && !matches!(law, Law::Coefficient(_));
     let hd = design.preview_steps();
     let inputs = WheelInputs::new(spec.road.clone(), speed, vehicle.wheelbase_m());
 
@@ -99,6 +100,7 @@ pub fn run_with(setup: &Setup, spec: &RunSpec, design: &Design) -> Result<Trace,
     let mut y_true = vec![0.0; m];
     let mut y_meas = vec![0.0; m];
     let mut y_ride = vec![0.0; vehicle.ride_sensors.len()];
+    let mut y_damper = vec![0.0; vehicle.damper_sensors.len()];
     let mut stats = LawStats::default();
     let mut d_prev = vec![0.0; nc];
     let mut preview = vec![0.0; hd * nc];
@@ -239,6 +241,21 @@ pub fn run_with(setup: &Setup, spec: &RunSpec, design: &Design) -> Result<Trace,
                 wanted.copy_from_slice(i);
                 stats.record_bilinear(b.status());
             }
+            Law::Coefficient(b) => {
+                vehicle.damper_sensors.measure(&*p, &mut y_damper)?;
+                let u = b
+                    .step(
+                        &y_damper,
+                        gpc_d(b.gains().n_disturbances, &d_prev),
+                        &preview,
+                    )
+                    .map_err(|source| SimError::Control {
+                        controller: label.clone(),
+                        source,
+                    })?;
+                wanted.copy_from_slice(u);
+                stats.record_coefficient(b.status());
+            }
             Law::Constrained(g) => {
                 let u = g
                     .step(&y_meas, &d_prev, &preview, &v_stroke)
@@ -299,6 +316,7 @@ pub fn run_with(setup: &Setup, spec: &RunSpec, design: &Design) -> Result<Trace,
             Law::Gpc(g) => g.set_applied(&force),
             Law::Constrained(g) | Law::Ride(g) => g.set_applied(&force),
             Law::Bilinear(b) => b.set_applied(&force),
+            Law::Coefficient(b) => b.set_applied(&force),
             Law::Adaptive(a) => a.set_applied(&force),
             _ => Ok(()),
         }
@@ -333,6 +351,7 @@ pub fn run_with(setup: &Setup, spec: &RunSpec, design: &Design) -> Result<Trace,
             match &mut law {
                 Law::Gpc(g) => g.set_applied(&force),
                 Law::Constrained(g) | Law::Ride(g) => g.set_applied(&force),
+                Law::Coefficient(b) => b.set_applied(&force),
                 Law::Adaptive(a) => a.set_applied(&force),
                 _ => Ok(()),
             }
@@ -470,10 +489,11 @@ pub struct LawStats {
     pub slack_steps: usize,
     /// Largest slack used, in the bounded output's unit (m for travels).
     pub max_slack: f64,
-    /// bGPC: steps whose Gauss–Newton converged within its iteration cap.
+    /// bGPC (current form): steps whose Gauss–Newton converged within its iteration cap.
     #[serde(default)]
     pub gn_converged: usize,
-    /// bGPC: steps that fell back to the linear law (no convergence within the cap).
+    /// bGPC (current form): steps that fell back to the linear law (no convergence within
+    /// the cap).
     #[serde(default)]
     pub gn_fell_back: usize,
 }
@@ -488,6 +508,19 @@ impl LawStats {
             B::FellBack => self.gn_fell_back += 1,
             B::Frozen => {}
         }
+        self.steps += 1;
+    }
+
+    /// Counts a coefficient-form bGPC step: its QP is solved every step (a failure applies
+    /// the clipped unconstrained coefficients).
+    fn record_coefficient(&mut self, s: gpc_core::control::CoefficientStatus) {
+        use gpc_core::control::CoefficientStatus as C;
+        match s {
+            C::WarmUp => return,
+            C::Solved { .. } => self.active_set_solves += 1,
+            C::Clipped => self.qp_fallbacks += 1,
+        }
+        self.qp_solves += 1;
         self.steps += 1;
     }
 

@@ -2,7 +2,7 @@
 //! identified models (one identification per vehicle configuration, reused across the
 //! whole sweep and cached for the life of the process) and the designed controllers.
 
-use crate::config::{ActuatorKind, ControllerKind, Experiment};
+use crate::config::{ActuatorKind, BgpcForm, ControllerKind, Experiment};
 use crate::error::{ConfigError, SimError};
 use crate::identification::{self, FitSummary, HeldOutFit, IdData, IdentifiedModels};
 use crate::law::{self, Design};
@@ -44,9 +44,10 @@ fn id_key(e: &Experiment) -> String {
         "order": e.gpc.order,
         "roads": e.road,
         "base": e.base_dir,
-        "bgpc": e.controllers().contains(&ControllerKind::Bgpc),
+        "bgpc": e.controllers().contains(&ControllerKind::Bgpc).then_some(e.bgpc.form),
+        "damper": needs_damper_model(e).then_some((e.ride.identification_samples, e.mr_damper.passive_current_a)),
         "semi_active": semi_active_id(e).then_some(e.mr_damper.passive_current_a),
-        "ride": e.controllers().contains(&ControllerKind::GpcRide).then_some(e.ride.identification_samples),
+        "ride": needs_ride_model(e).then_some(e.ride.identification_samples),
     })
     .to_string()
 }
@@ -92,6 +93,10 @@ impl Setup {
             }
             if let Some(r) = &m.ride {
                 v.push(of("ride", r));
+            }
+            if let Some(d) = &m.damper {
+                v.push(of("bgpc", &d.with_road));
+                v.push(of("bgpc-implicit", &d.implicit));
             }
             v
         });
@@ -172,6 +177,17 @@ impl Setup {
 /// by random currents, the realised damper force as the input): when the experiment's
 /// actuator is the MR damper and the data is simulated, so a force-commanded law has a
 /// model of the vehicle it drives.
+fn needs_ride_model(e: &Experiment) -> bool {
+    e.controllers().contains(&ControllerKind::GpcRide)
+}
+
+/// bGPC in the coefficient form has its own models (identified on the MR vehicle).
+fn needs_damper_model(e: &Experiment) -> bool {
+    e.controllers().contains(&ControllerKind::Bgpc)
+        && e.bgpc.form == BgpcForm::Coefficient
+        && e.identification.data_file.is_none()
+}
+
 fn semi_active_id(e: &Experiment) -> bool {
     e.actuator.kind == ActuatorKind::MrDamper
         && e.identification.data_file.is_none()
@@ -225,7 +241,7 @@ fn identify_cached(e: &Experiment, vehicle: &Vehicle) -> Result<Arc<IdentifiedMo
             source,
         })
     }
-    let ride = if e.controllers().contains(&ControllerKind::GpcRide) {
+    let ride = if needs_ride_model(e) {
         // The same experiment, run for longer (`ride.identification_samples`).
         let ride_data = if simulated {
             experiment(e.ride.identification_samples, id.seed)?
@@ -255,7 +271,37 @@ fn identify_cached(e: &Experiment, vehicle: &Vehicle) -> Result<Arc<IdentifiedMo
             score(&models.with_disturbance, &h.u, &h.y, &h.d)?,
         );
     }
-    if e.controllers().contains(&ControllerKind::Bgpc) {
+    if needs_damper_model(e) {
+        // On the MR vehicle whatever `actuator.kind` says: bGPC always drives the damper.
+        let samples = e.ride.identification_samples;
+        let dt = e.vehicle.control_period_s;
+        let needed = id.speed_kmh / 3.6 * dt * samples as f64 + vehicle.wheelbase_m();
+        let road = roads::build(e, &id.road, needed)?;
+        let sim = |seed| {
+            identification::simulate_semi_active_with(
+                e,
+                vehicle,
+                &vehicle.damper_sensors,
+                &road,
+                samples,
+                seed,
+            )
+        };
+        let data = sim(id.seed)?;
+        let d = identification::fit_damper(e, &data)?;
+        let h = sim(next)?;
+        let none = faer::Mat::<f64>::zeros(h.u.nrows(), 0);
+        held_out.insert(
+            "bgpc".to_owned(),
+            score(&d.with_road, &h.u, &h.y_ride, &h.d)?,
+        );
+        held_out.insert(
+            "bgpc-implicit".to_owned(),
+            score(&d.implicit, &h.u, &h.y_ride, &none)?,
+        );
+        models.damper = Some(d);
+    }
+    if e.controllers().contains(&ControllerKind::Bgpc) && e.bgpc.form == BgpcForm::Current {
         let dt = e.vehicle.control_period_s;
         let l = identification::bilinear_samples(e, vehicle.n_corners(), vehicle.sensors.len());
         let needed = id.speed_kmh / 3.6 * dt * l as f64 + vehicle.wheelbase_m();

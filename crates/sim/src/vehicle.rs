@@ -87,6 +87,9 @@ pub struct Vehicle {
     /// Sensor channels of the ride preset `gpc-ride` (SI body accelerations, then the
     /// suspension strokes).
     pub ride_sensors: SensorModel,
+    /// The semi-active laws' channels: the ride channels with the stroke velocities after
+    /// them (bGPC's model, and gpc-ride's on the MR damper).
+    pub damper_sensors: SensorModel,
 }
 
 impl Vehicle {
@@ -137,32 +140,39 @@ impl Vehicle {
             PlantKind::FullCar => SensorModel::default(),
             PlantKind::QuarterCar => SensorModel::quarter_car(),
         };
-        let mut ride_sensors = match v.model {
+        let mut damper_sensors = match v.model {
             PlantKind::FullCar => SensorModel::ride_full_car(),
             PlantKind::QuarterCar => SensorModel::ride_quarter_car(),
         };
-        if e.actuator.kind == crate::config::ActuatorKind::MrDamper && e.ride.semi_active_passivity
-        {
-            // The semi-active ride law constrains every planned force to what a damper can
-            // give at the stroke velocity it predicts, so its model predicts them too
-            // (unweighted outputs after the strokes).
-            let n = match v.model {
-                PlantKind::FullCar => 4,
-                PlantKind::QuarterCar => 1,
-            };
-            for i in 0..n {
-                ride_sensors.channels.push(vehicle_dyn::SensorChannel::new(
+        let ride_sensors = damper_sensors.clone();
+        // A semi-active law plans with what a damper can give at the stroke velocity it
+        // predicts, so its model predicts them too (unweighted outputs after the strokes).
+        let n = match v.model {
+            PlantKind::FullCar => 4,
+            PlantKind::QuarterCar => 1,
+        };
+        for i in 0..n {
+            damper_sensors
+                .channels
+                .push(vehicle_dyn::SensorChannel::new(
                     &format!("stroke_velocity_{}_mps", ["fl", "fr", "rl", "rr"][i]),
                     vehicle_dyn::Quantity::StrokeVelocity(i),
                     1.0,
                 ));
-            }
         }
+        let ride_sensors = if e.actuator.kind == crate::config::ActuatorKind::MrDamper
+            && e.ride.semi_active_passivity
+        {
+            damper_sensors.clone()
+        } else {
+            ride_sensors
+        };
         Ok(Self {
             params,
             integrator,
             sensors,
             ride_sensors,
+            damper_sensors,
         })
     }
 

@@ -115,11 +115,11 @@ fn rms_driver(toml: &str, c: ControllerKind) -> f64 {
 }
 
 /// Perryman 3 at 40 km/h, 100 m: the semi-active ride law (a model of the MR vehicle, every
-/// planned force within the damper's range) cuts the driver's RMS acceleration by at least
-/// 15 % against the stock passive vehicle and beats skyhook on the same damper, on both
-/// vehicles.
+/// planned force within the damper's range) and bGPC in damping coefficients each cut the
+/// driver's RMS acceleration by at least 15 % against the stock passive vehicle and beat
+/// skyhook on the same damper, on both vehicles.
 #[test]
-fn the_semi_active_ride_law_beats_passive_and_skyhook() {
+fn the_semi_active_gpc_laws_beat_passive_and_skyhook() {
     for (name, vehicle) in [
         ("full car", ""),
         (
@@ -133,18 +133,18 @@ fn the_semi_active_ride_law_beats_passive_and_skyhook() {
             ControllerKind::Passive,
         );
         let mr = format!(
-            "{vehicle}[actuator]\nkind = \"mr-damper\"\n{sweep}controllers = [\"skyhook\", \"gpc-ride\"]\n"
+            "{vehicle}[actuator]\nkind = \"mr-damper\"\n{sweep}controllers = [\"skyhook\", \"gpc-ride\", \"bgpc\"]\n"
         );
         let sky = rms_driver(&mr, ControllerKind::Skyhook);
         let ride = rms_driver(&mr, ControllerKind::GpcRide);
+        let bgpc = rms_driver(&mr, ControllerKind::Bgpc);
         println!(
-            "{name}: driver RMS accel stock {stock:.4}, skyhook {sky:.4}, GPC ride {ride:.4} m/s²"
+            "{name}: driver RMS accel stock {stock:.4}, skyhook {sky:.4}, GPC ride {ride:.4}, bGPC {bgpc:.4} m/s²"
         );
-        assert!(
-            ride <= 0.85 * stock,
-            "{name}: GPC ride {ride} vs stock {stock}"
-        );
-        assert!(ride < sky, "{name}: GPC ride {ride} vs skyhook {sky}");
+        for (law, v) in [("GPC ride", ride), ("bGPC", bgpc)] {
+            assert!(v <= 0.85 * stock, "{name}: {law} {v} vs stock {stock}");
+            assert!(v < sky, "{name}: {law} {v} vs skyhook {sky}");
+        }
     }
 }
 
@@ -204,4 +204,68 @@ fn semi_active_ride_settings_apply_on_the_mr_damper_only() {
         c.passivity.as_ref().map(|p| &p.mode),
         Some(PassivityMode::Sequential { .. })
     ));
+}
+
+/// bGPC's model is identified on the MR vehicle even when the experiment's actuator is the
+/// ideal one (bGPC always drives the damper), and it predicts a held-out experiment one step
+/// ahead at ≥ 0.8 on every weighted output (the fit report's `bgpc` entry); the implicit
+/// form's model too.
+#[test]
+fn bgpc_models_the_mr_vehicle_and_fits_held_out() {
+    let s = Setup::new(experiment(
+        "[sweep]\nroads = [\"perryman3\"]\nspeeds_kmh = [40]\ncontrollers = [\"bgpc\"]\n",
+    ))
+    .unwrap();
+    for name in ["bgpc", "bgpc-implicit"] {
+        let f = s.fits.iter().find(|f| f.model == name).unwrap();
+        let h = f.held_out.as_ref().unwrap();
+        println!("{name}: held-out one-step fit {:.3?}", h.one_step);
+        // 3 accelerations and 4 strokes are weighted; the 4 stroke velocities are not.
+        assert_eq!(h.one_step.len(), 11);
+        for (j, v) in h.one_step[..7].iter().enumerate() {
+            assert!(*v >= 0.8, "{name} output {j}: {v:.3}");
+        }
+    }
+    // Identified from the realised damper force with random currents: the model's input is
+    // a force (N), its last outputs the stroke velocities.
+    let m = s.models.as_ref().unwrap().damper.as_ref().unwrap();
+    assert_eq!(m.with_road.n_controls(), 4);
+    assert_eq!(m.with_road.n_disturbances(), 4);
+    assert_eq!(m.implicit.n_disturbances(), 0);
+    assert!(
+        m.with_road.metadata().output_names[7..]
+            .iter()
+            .all(|n| n.starts_with("stroke_velocity"))
+    );
+}
+
+/// The MR driver loses power 2 s into a bGPC run: the dampers fall to their fail-safe field
+/// and the run completes with the body no worse than on the stock dampers' passive run by
+/// more than half again (the law keeps planning; the damper simply gives its 0 A force).
+#[test]
+fn bgpc_with_a_power_loss_stays_bounded() {
+    let sweep = "[sweep]\nroads = [\"perryman3\"]\nspeeds_kmh = [40]\nrun_length_m = 100.0\n";
+    let stock = rms_driver(
+        &format!("{sweep}controllers = []\n"),
+        ControllerKind::Passive,
+    );
+    let lost = rms_driver(
+        &format!("{sweep}controllers = [\"bgpc\"]\n[mr_damper]\npower_loss_at_s = 2.0\n"),
+        ControllerKind::Bgpc,
+    );
+    let kept = rms_driver(
+        &format!("{sweep}controllers = [\"bgpc\"]\n"),
+        ControllerKind::Bgpc,
+    );
+    println!(
+        "driver RMS accel: stock {stock:.4}, bGPC {kept:.4}, bGPC with power lost at 2 s {lost:.4}"
+    );
+    assert!(
+        lost.is_finite() && lost < 1.5 * stock,
+        "{lost} vs stock {stock}"
+    );
+    assert!(
+        lost > kept,
+        "losing the field should cost: {lost} vs {kept}"
+    );
 }

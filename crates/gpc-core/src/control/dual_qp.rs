@@ -18,6 +18,7 @@
 //! dropped by Givens rotations.
 
 use faer::Mat;
+use faer::reborrow::ReborrowMut;
 
 /// Why a dual active-set solve did not return an optimum.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
@@ -99,6 +100,10 @@ pub struct DualActiveSet {
     is_active: Vec<bool>,
     s: Vec<f64>,
     iterations: usize,
+    /// `n × n` column-major: the Cholesky factor of a new `P` ([`DualActiveSet::set_hessian`]).
+    factor: Vec<f64>,
+    /// faer's Cholesky scratch, sized once.
+    chol_mem: faer::dyn_stack::MemBuffer,
 }
 
 impl std::fmt::Debug for DualActiveSet {
@@ -266,7 +271,75 @@ impl DualActiveSet {
             is_active: vec![false; rows],
             s: vec![0.0; rows],
             iterations: 0,
+            factor: vec![0.0; n * n],
+            chol_mem: faer::dyn_stack::MemBuffer::new(
+                faer::linalg::cholesky::llt::factor::cholesky_in_place_scratch::<f64>(
+                    n,
+                    faer::Par::Seq,
+                    Default::default(),
+                ),
+            ),
         })
+    }
+
+    /// Replaces `P` (same size, `A` kept) without allocating: a law whose Hessian changes
+    /// every step (a bilinear prediction re-linearised) sets it up once and refactors here.
+    ///
+    /// ```
+    /// use faer::mat;
+    /// use gpc_core::control::DualActiveSet;
+    /// let a = mat![[-1.0, -2.0]];
+    /// let mut qp = DualActiveSet::new(mat![[1.0, 0.0], [0.0, 1.0]].as_ref(), a.as_ref()).unwrap();
+    /// // min ½(2x² + 2y²) + x  s.t.  x + 2y ≥ 1: x = −0.3, y = 0.65.
+    /// qp.set_hessian(mat![[2.0, 0.0], [0.0, 2.0]].as_ref()).unwrap();
+    /// qp.solve(&[1.0, 0.0], &[-1.0], 20, 1e-12).unwrap();
+    /// assert!((qp.solution()[0] + 0.3).abs() < 1e-12 && (qp.solution()[1] - 0.65).abs() < 1e-12);
+    /// ```
+    ///
+    /// # Errors
+    /// `P` of another size, a non-finite entry, or `P` not positive definite; the solver
+    /// keeps its previous `P` then.
+    pub fn set_hessian(&mut self, p: faer::MatRef<'_, f64>) -> Result<(), DualQpError> {
+        let n = self.n;
+        if p.nrows() != n || p.ncols() != n {
+            return Err(DualQpError::Dimension {
+                what: "P's rows and columns",
+                expected: n,
+                found: if p.nrows() == n { p.ncols() } else { p.nrows() },
+            });
+        }
+        let mut l = faer::MatMut::from_column_major_slice_mut(&mut self.factor, n, n);
+        for c in 0..n {
+            for r in 0..n {
+                let v = p[(r, c)];
+                if !v.is_finite() {
+                    return Err(DualQpError::NotFinite);
+                }
+                l[(r, c)] = v;
+            }
+        }
+        faer::linalg::cholesky::llt::factor::cholesky_in_place(
+            l.rb_mut(),
+            Default::default(),
+            faer::Par::Seq,
+            faer::dyn_stack::MemStack::new(&mut self.chol_mem),
+            Default::default(),
+        )
+        .map_err(|_| DualQpError::NotPositiveDefinite)?;
+        // J₀ = L⁻ᵀ: solve Lᵀ J₀ = I (only the lower triangle of `factor` holds L).
+        let mut j0 = faer::MatMut::from_column_major_slice_mut(&mut self.j0, n, n);
+        for c in 0..n {
+            for r in 0..n {
+                j0[(r, c)] = if r == c { 1.0 } else { 0.0 };
+            }
+        }
+        let l = faer::MatRef::from_column_major_slice(&self.factor, n, n);
+        faer::linalg::triangular_solve::solve_upper_triangular_in_place(
+            l.transpose(),
+            j0,
+            faer::Par::Seq,
+        );
+        Ok(())
     }
 
     /// Number of variables.

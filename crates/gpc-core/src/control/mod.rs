@@ -11,6 +11,8 @@ mod controller;
 pub use controller::{GpcController, StepStatus};
 mod bilinear;
 pub use bilinear::{BilinearGpc, BilinearMethod, BilinearSettings, BilinearStatus};
+mod coefficient;
+pub use coefficient::{CoefficientGpc, CoefficientSettings, CoefficientStatus};
 mod constrained;
 mod dual_qp;
 pub use constrained::{
