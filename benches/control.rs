@@ -7,8 +7,9 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use gpc_core::ArxModel;
 use gpc_core::control::{
-    BilinearGpc, BilinearSettings, BilinearStatus, ConstrainedGpc, ConstrainedStatus,
-    ConstraintSettings, GpcController, GpcGains, GpcSettings, OutputConstraint, Variant, WarmUp,
+    BilinearGpc, BilinearSettings, BilinearStatus, CoefficientGpc, CoefficientSettings,
+    CoefficientStatus, ConstrainedGpc, ConstrainedStatus, ConstraintSettings, GpcController,
+    GpcGains, GpcSettings, OutputConstraint, Passivity, PassivityMode, Variant, WarmUp, Weight,
 };
 use ridectl_workspace::{gaussian, rng};
 use std::hint::black_box;
@@ -244,6 +245,80 @@ fn bench(c: &mut Criterion) {
         });
     });
     eprintln!("bGPC iterations histogram [0..5, fell back]: {iters:?}");
+
+    // bGPC in damping coefficients: at the report's size (3 body outputs and the 4 stroke
+    // velocities, h_p = h_d = 8, one move per sample) and at the size ridectl ships
+    // (the ride model's 11 outputs, h_p = h_d = 100, 10 blocked moves).
+    for (name, m, hp, blocks) in [
+        (
+            "control/step_bgpc_coefficient_report_size",
+            7,
+            8,
+            vec![1; 8],
+        ),
+        (
+            "control/step_bgpc_coefficient_shipped_size",
+            11,
+            100,
+            vec![1, 1, 2, 2, 4, 6, 10, 14, 25, 35],
+        ),
+    ] {
+        let mut law = coefficient_law(m, hp, blocks);
+        let n_prev = hp * 4;
+        let preview = vec![0.003; n_prev];
+        let mut t = 0usize;
+        let mut solved = 0usize;
+        c.bench_function(name, |b| {
+            b.iter(|| {
+                t += 1;
+                let time = t as f64 * 0.01;
+                // Body motion and stroke velocities of 1–3 Hz that change sign, as on a road.
+                let y: Vec<f64> = (0..m)
+                    .map(|o| {
+                        0.3 * (2.0 * std::f64::consts::PI * (1.1 + 0.2 * o as f64) * time
+                            + o as f64)
+                            .sin()
+                    })
+                    .collect();
+                let u = law.step(&y, &sig.d[t % 1024], &preview).unwrap()[0];
+                if matches!(law.status(), CoefficientStatus::Solved { .. }) {
+                    solved += 1;
+                }
+                black_box(u)
+            });
+        });
+        eprintln!("{name}: {solved} steps solved their QP");
+    }
+}
+
+/// A coefficient-form bGPC law on a seeded random stable ARX model with `m` outputs (the
+/// last 4 the coupling outputs), 4 force inputs, 4 road heights, order 8, preview, and the
+/// HMMWV damper's bounds at the wheel (c_off 480 N·s/m, 8 kN controllable).
+fn coefficient_law(m: usize, hp: usize, blocks: Vec<usize>) -> CoefficientGpc {
+    let model = ridectl_workspace::random_model(8, m, 4, 4, 3);
+    let s = GpcSettings::default()
+        .variant(Variant::Preview)
+        .horizons(hp, hp, hp)
+        .q1(Weight::Diagonal(
+            (0..m).map(|o| if o < m - 4 { 1.0 } else { 0.0 }).collect(),
+        ))
+        .r1_scalar(1e-7)
+        .warm_up(WarmUp::ZeroHistory);
+    CoefficientGpc::new(
+        GpcGains::new(&model, &s).unwrap(),
+        CoefficientSettings {
+            coupling: (m - 4..m).collect(),
+            move_blocks: blocks,
+            bounds: Passivity {
+                c_off: 480.0,
+                f_controllable: 8000.0,
+                v_epsilon: 1e-3,
+                mode: PassivityMode::FirstMove,
+            },
+            ..CoefficientSettings::default()
+        },
+    )
+    .unwrap()
 }
 
 /// A bilinear ARX model run as a plant: `y(t)` from its own past plus an additive

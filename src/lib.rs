@@ -311,3 +311,29 @@ pub fn report_size_model(bilinear: bool) -> gpc_core::ArxModel {
     })
     .expect("fixture coefficients are well formed")
 }
+
+/// A seeded random stable ARX model of order `p` with `m` outputs, `rc` force-like inputs
+/// (β ~ 1e-4 per N) and `rd` measured disturbances, for benchmarks of a given size.
+///
+/// # Panics
+/// Never for `p, m, rc ≥ 1`: the coefficients are well formed.
+#[must_use]
+pub fn random_model(p: usize, m: usize, rc: usize, rd: usize, seed: u64) -> gpc_core::ArxModel {
+    let mut r = rng(seed);
+    gpc_core::ArxModel::from_coefficients(gpc_core::ArxCoefficients {
+        alpha: (0..p)
+            .map(|i| {
+                gaussian(&mut r, m, m)
+                    * faer::Scale(0.4 / ((1 + i) as f64 * (m as f64 / 3.0).sqrt()))
+            })
+            .collect(),
+        beta: (0..=p)
+            .map(|_| gaussian(&mut r, m, rc) * faer::Scale(1e-4))
+            .collect(),
+        gamma: (0..=p).map(|_| gaussian(&mut r, m, rd)).collect(),
+        eta: vec![],
+        coupling: vec![],
+        offset: vec![0.0; m],
+    })
+    .expect("fixture coefficients are well formed")
+}

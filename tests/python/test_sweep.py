@@ -188,3 +188,25 @@ def test_response_match_from_python(tmp_path):
         ridectl.sweep(tmp_path / "exp.toml", match_response_to="pid")
     with pytest.raises(ridectl.SimulationError, match="response_match.to"):
         ridectl.sweep(tmp_path / "exp.toml", match_response_to="skyhook")
+
+
+def test_bgpc_coefficient_form_beats_the_stock_vehicle(tmp_path):
+    """bGPC in damping coefficients on the MR damper (issue 19): from Python, through the
+    experiment's [bgpc] section, below the stock vehicle's driver acceleration on Perryman 3;
+    a bad [bgpc] setting names its field."""
+    exp = tmp_path / "bgpc.toml"
+    exp.write_text(
+        '[sweep]\nroads = ["perryman3"]\nspeeds_kmh = [40]\nrun_length_m = 100.0\n'
+        'controllers = ["bgpc"]\nlog_speeds_kmh = []\n[bgpc]\nvariant = "preview"\npasses = 1\n'
+    )
+    s = ridectl.sweep(exp)
+    assert list(s["controller"]) == ["passive", "bgpc"]
+    stock, bgpc = s["rms_driver_accel_mps2"]
+    assert bgpc < 0.85 * stock, (bgpc, stock)
+    bad = tmp_path / "bad_bgpc.toml"
+    bad.write_text('[sweep]\ncontrollers = ["bgpc"]\n[bgpc]\npasses = 0\n')
+    with pytest.raises(ridectl.SimulationError, match=r"bgpc\.passes"):
+        ridectl.sweep(bad)
+    bad.write_text('[sweep]\ncontrollers = ["bgpc"]\n[bgpc]\nform = "force"\n')
+    with pytest.raises(ridectl.SimulationError, match="form"):
+        ridectl.sweep(bad)

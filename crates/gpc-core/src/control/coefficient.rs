@@ -121,6 +121,10 @@ pub struct CoefficientGpc {
     d: Vec<f64>,
     /// `H_F D`, `n_F × n_c` column-major.
     hd: Vec<f64>,
+    /// `H_F = TᵀQT + R`, `n_F × n_F`, contiguous column-major (strided column views).
+    h_f: Vec<f64>,
+    /// One move's `−y_c` samples, scaled.
+    d_block: Vec<f64>,
     h_c: Mat<f64>,
     g_c: Vec<f64>,
     b: Vec<f64>,
@@ -265,6 +269,11 @@ impl CoefficientGpc {
             u_f: Mat::zeros(n_f, 1),
             d: vec![0.0; n_f],
             hd: vec![0.0; n_f * nc],
+            h_f: (0..n_f)
+                .flat_map(|c| (0..n_f).map(move |r| (r, c)))
+                .map(|(r, c)| gains.h[(r, c)])
+                .collect(),
+            d_block: vec![0.0; hp],
             h_c: Mat::zeros(nc, nc),
             g_c: vec![0.0; nc],
             b: vec![0.0; 2 * nc],
@@ -416,25 +425,40 @@ impl CoefficientGpc {
             let end = if b + 1 == nb { hp } else { starts[b + 1] };
             starts[b]..end
         };
-        let h_f = &self.gains.h;
         // Scaled variable x = c / c_off keeps the QP's entries near one.
         let scale = bd.c_off;
         for b in 0..nb {
             for i in 0..rc {
                 let col = b * rc + i;
-                let dst = &mut self.hd[col * n_f..(col + 1) * n_f];
-                dst.fill(0.0);
+                let samples = span(b, &self.starts);
+                let len = samples.len();
                 let mut vmax = 0.0f64;
-                for j in span(b, &self.starts) {
-                    let dj = self.d[j * rc + i] * scale;
-                    vmax = vmax.max(self.d[j * rc + i].abs());
-                    if dj != 0.0 {
-                        let h = h_f.col_as_slice(j * rc + i);
-                        for (o, hv) in dst.iter_mut().zip(h) {
-                            *o += hv * dj;
-                        }
-                    }
+                for (k, j) in samples.clone().enumerate() {
+                    let dj = self.d[j * rc + i];
+                    vmax = vmax.max(dj.abs());
+                    self.d_block[k] = dj * scale;
                 }
+                // Column `col` of H_F·D: the move's samples' columns of H_F (input i of
+                // each: every rc-th column), weighted by −y_c.
+                let h_i = faer::MatRef::from_column_major_slice_with_stride(
+                    &self.h_f[i * n_f..],
+                    n_f,
+                    hp,
+                    rc * n_f,
+                )
+                .subcols(samples.start, len);
+                matmul(
+                    faer::MatMut::from_column_major_slice_mut(
+                        &mut self.hd[col * n_f..(col + 1) * n_f],
+                        n_f,
+                        1,
+                    ),
+                    Accum::Replace,
+                    h_i,
+                    faer::MatRef::from_column_major_slice(&self.d_block[..len], len, 1),
+                    1.0,
+                    Par::Seq,
+                );
                 self.lo[col] = 1.0;
                 self.hi[col] = 1.0 + bd.f_controllable / (scale * vmax.max(bd.v_epsilon));
             }

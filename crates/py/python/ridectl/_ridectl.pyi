@@ -426,7 +426,9 @@ def sweep(
     ``peak_driver_accel_mps2`` (m/s², NRMM obstacle limit 2.5 g), ``rms_driver_accel_mps2``
     (m/s²); at the CG: ``rms_body_accel_mps2``, ``absorbed_power_cg_w``, ``iso_aw_cg_mps2``,
     ``vdv_cg_mps175``. On the MR damper (``[actuator] kind = "mr-damper"``) ``gpc-ride`` is
-    the semi-active ride law (``[ride] semi_active_*``, ``docs/semi-active.md``). Contact, the largest over
+    the semi-active ride law (``[ride] semi_active_*``, ``docs/semi-active.md``); ``bgpc`` always
+    drives the MR damper and by default commands each damper's coefficient on a model of the MR
+    vehicle (``[bgpc] form``, ``variant``, ``passes``, ``r1``; ``docs/semi-active.md`` §7). Contact, the largest over
     the corners: ``stop_contact_fraction`` and ``lift_off_fraction`` (0 … 1),
     ``peak_stop_force_n`` (N).
 
