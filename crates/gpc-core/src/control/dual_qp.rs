@@ -290,10 +290,10 @@ impl DualActiveSet {
     /// use gpc_core::control::DualActiveSet;
     /// let a = mat![[-1.0, -2.0]];
     /// let mut qp = DualActiveSet::new(mat![[1.0, 0.0], [0.0, 1.0]].as_ref(), a.as_ref()).unwrap();
-    /// // min ½(2x² + 2y²) + x  s.t.  x + 2y ≥ 1: x = −0.3, y = 0.65.
+    /// // min ½(2x² + 2y²) + x  s.t.  x + 2y ≥ 1: x = −0.2, y = 0.6.
     /// qp.set_hessian(mat![[2.0, 0.0], [0.0, 2.0]].as_ref()).unwrap();
     /// qp.solve(&[1.0, 0.0], &[-1.0], 20, 1e-12).unwrap();
-    /// assert!((qp.solution()[0] + 0.3).abs() < 1e-12 && (qp.solution()[1] - 0.65).abs() < 1e-12);
+    /// assert!((qp.solution()[0] + 0.2).abs() < 1e-12 && (qp.solution()[1] - 0.6).abs() < 1e-12);
     /// ```
     ///
     /// # Errors
