@@ -92,3 +92,62 @@ fn runtime_steps_allocate_nothing() {
         after - before
     );
 }
+
+#[test]
+fn the_coefficient_bgpc_step_allocates_nothing() {
+    use gpc_core::control::{
+        CoefficientGpc, CoefficientSettings, Passivity, PassivityMode, Weight,
+    };
+    // 3 body outputs and 4 stroke velocities, preview, blocked moves, the damper's bounds.
+    let (m, hp) = (7, 20);
+    let model = ridectl_workspace::random_model(8, m, 4, 4, 5);
+    let s = GpcSettings::default()
+        .variant(Variant::Preview)
+        .horizons(hp, hp, hp)
+        .q1(Weight::Diagonal(vec![1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0]))
+        .r1_scalar(1e-7)
+        .warm_up(WarmUp::ZeroHistory);
+    let mut law = CoefficientGpc::new(
+        GpcGains::new(&model, &s).unwrap(),
+        CoefficientSettings {
+            coupling: vec![3, 4, 5, 6],
+            move_blocks: vec![1, 1, 2, 4, 12],
+            bounds: Passivity {
+                c_off: 480.0,
+                f_controllable: 8000.0,
+                v_epsilon: 1e-3,
+                mode: PassivityMode::FirstMove,
+            },
+            ..CoefficientSettings::default()
+        },
+    )
+    .unwrap();
+    let d = [0.01, 0.0, -0.01, 0.02];
+    let preview = [0.003; 80];
+    let y = |k: usize| -> [f64; 7] {
+        let s = |f: f64| (k as f64 * f).sin();
+        [
+            0.3 * s(0.1),
+            0.1 * s(0.13),
+            0.05 * s(0.17),
+            0.2 * s(0.11),
+            -0.2 * s(0.09),
+            0.1 * s(0.15),
+            -0.1 * s(0.12),
+        ]
+    };
+    law.step(&y(0), &d, &preview).unwrap();
+    WATCHED.with(|w| w.set(true));
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    for k in 1..200 {
+        std::hint::black_box(law.step(&y(k), &d, &preview).unwrap());
+    }
+    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    WATCHED.with(|w| w.set(false));
+    assert_eq!(
+        after - before,
+        0,
+        "{} allocations in 199 steps",
+        after - before
+    );
+}
