@@ -60,7 +60,10 @@ impl FluidCurve {
     /// assert_eq!(f.volume_fraction(), 0.32);
     /// ```
     pub fn mrf_132dg() -> Self {
-        Self::build(0.32, 1.0, 0.112)
+        // The table inverts the B–H curve at 1025 points (a few ms); every damper of every
+        // run starts from this preset, so it is built once per process.
+        static CURVE: std::sync::OnceLock<FluidCurve> = std::sync::OnceLock::new();
+        CURVE.get_or_init(|| Self::build(0.32, 1.0, 0.112)).clone()
     }
 
     /// LORD MRF-140CG: φ = 0.40, hydrocarbon carrier, η = 0.280 Pa·s (\[M\], `vehicle.md` §3.4).
@@ -72,7 +75,8 @@ impl FluidCurve {
     /// assert!(f.max_yield_stress_pa() > mr_damper::FluidCurve::mrf_132dg().max_yield_stress_pa());
     /// ```
     pub fn mrf_140cg() -> Self {
-        Self::build(0.40, 1.0, 0.280)
+        static CURVE: std::sync::OnceLock<FluidCurve> = std::sync::OnceLock::new();
+        CURVE.get_or_init(|| Self::build(0.40, 1.0, 0.280)).clone()
     }
 
     /// A fluid from its iron volume fraction φ (0 < φ < 1), carrier factor C (> 0) and
