@@ -277,3 +277,68 @@ fn candidates_unstable_on_their_own_model_are_rejected() {
         }
     }
 }
+
+/// Issue 24's closed-loop test: the gains that made a record, closed around any plant
+/// model with that model's residuals as its output disturbance, reproduce the record, so
+/// their predicted cost is the recorded one (here on the identified model and on a model of
+/// another vehicle); other gains give another cost; a window of other channels is refused.
+#[test]
+fn predicted_closed_loop_cost_reproduces_the_record_of_its_own_gains() {
+    use gpc_core::control::predicted_closed_loop_cost;
+    let model = initial_model();
+    let gains = GpcGains::new(&model, &settings()).unwrap();
+    let mut ctl = GpcController::new(gains.clone());
+    let plant = car(250.0);
+    let mut x = Mat::<f64>::zeros(plant.a.nrows(), 1);
+    let mut road = Road {
+        z: 0.0,
+        rng: ChaCha8Rng::seed_from_u64(9),
+    };
+    let l = 200;
+    let (mut u, mut y, mut d) = (Mat::zeros(l, 1), Mat::zeros(l, 2), Mat::zeros(l, 1));
+    for k in 0..l {
+        d[(k, 0)] = road.next();
+        if k > 0 {
+            u[(k, 0)] = ctl
+                .step(&[y[(k - 1, 0)], y[(k - 1, 1)]], &[d[(k - 1, 0)]], &[])
+                .unwrap()[0];
+        }
+        let yk = plant.step(&mut x, &[u[(k, 0)]], &[d[(k, 0)]]);
+        y[(k, 0)] = yk[0];
+        y[(k, 1)] = yk[1];
+    }
+    // Settings' weights: Q₁ = diag(1, 0), R₁ = 1e-5; summed from sample p.
+    let recorded: f64 = (P..l)
+        .map(|k| y[(k, 0)].powi(2) + 1e-5 * u[(k, 0)].powi(2))
+        .sum();
+    let on_own = predicted_closed_loop_cost(&model, &gains, &u, &y, &d).unwrap();
+    assert!(
+        (on_own / recorded - 1.0).abs() < 1e-9,
+        "{on_own} vs recorded {recorded}"
+    );
+    // A model of the heavy car.
+    let heavy = car(400.0);
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let n = Normal::new(0.0, 300.0).unwrap();
+    let uh = Mat::from_fn(600, 1, |_, _| n.sample(&mut rng));
+    let dh = Mat::from_fn(600, 1, |_, _| road.next());
+    let yh = heavy.simulate(&uh, &dh);
+    let other = identify(
+        &spec(),
+        &[Experiment::new(uh.as_ref(), yh.as_ref()).with_disturbances(dh.as_ref())],
+    )
+    .unwrap();
+    let on_other = predicted_closed_loop_cost(&other, &gains, &u, &y, &d).unwrap();
+    assert!(
+        (on_other / recorded - 1.0).abs() < 1e-6,
+        "{on_other} vs recorded {recorded}"
+    );
+    let soft = GpcGains::new(&model, &settings().r1_scalar(1e-2)).unwrap();
+    let j_soft = predicted_closed_loop_cost(&model, &soft, &u, &y, &d).unwrap();
+    assert!(
+        (j_soft / recorded - 1.0).abs() > 1e-3,
+        "{j_soft} vs {recorded}"
+    );
+    let wrong = Mat::<f64>::zeros(l, 3);
+    assert!(predicted_closed_loop_cost(&model, &gains, &u, &wrong, &d).is_err());
+}

@@ -322,6 +322,15 @@ pub struct AdaptiveSection {
     /// Largest spectral radius of the candidate gains closed around the candidate model
     /// (default 1: reject designs unstable on their own model; `inf`: no test).
     pub max_closed_loop_radius: f64,
+    /// Closed-loop evidence for a switch: the candidate's gains closed around the
+    /// candidate model and around the running model over the recent window must predict a
+    /// GPC cost this factor below the running gains' measured one (default 1.1; 0: off;
+    /// `docs/adaptive.md`).
+    pub closed_loop_margin: f64,
+    /// Probation after a switch: back to the previous gains when the measured cost per
+    /// sample rises above this factor times the window's before the switch (default 1.5;
+    /// 0: off).
+    pub revert_factor: f64,
 }
 
 impl Default for AdaptiveSection {
@@ -338,6 +347,8 @@ impl Default for AdaptiveSection {
             validation_samples: 25,
             validation_margin: 1.05,
             max_closed_loop_radius: 1.0,
+            closed_loop_margin: 1.1,
+            revert_factor: 1.5,
         }
     }
 }
@@ -1246,6 +1257,20 @@ impl Experiment {
         }
         if a.max_closed_loop_radius.is_nan() || a.max_closed_loop_radius <= 0.0 {
             return Err(self.invalid("adaptive.max_closed_loop_radius", "must be > 0"));
+        }
+        if !(a.closed_loop_margin == 0.0
+            || (a.closed_loop_margin.is_finite() && a.closed_loop_margin >= 1.0))
+        {
+            return Err(self.invalid(
+                "adaptive.closed_loop_margin",
+                format!("must be 0 (off) or ≥ 1, got {}", a.closed_loop_margin),
+            ));
+        }
+        if !(a.revert_factor == 0.0 || (a.revert_factor.is_finite() && a.revert_factor >= 1.0)) {
+            return Err(self.invalid(
+                "adaptive.revert_factor",
+                format!("must be 0 (off) or ≥ 1, got {}", a.revert_factor),
+            ));
         }
         if !(a.error_trigger.is_finite() && a.error_trigger > 1.0) {
             return Err(self.invalid("adaptive.error_trigger", "must be > 1"));

@@ -399,6 +399,8 @@ pub fn design(
         validation_samples: a.validation_samples,
         validation_margin: a.validation_margin,
         max_closed_loop_radius: a.max_closed_loop_radius,
+        closed_loop_margin: a.closed_loop_margin,
+        revert_factor: a.revert_factor,
     };
     let err = |source| SimError::Control {
         controller: c.name().to_owned(),

@@ -66,10 +66,16 @@ fn adaptive_preview_gpc_follows_a_payload_step() {
     let fixed_light = j_y_after(&setup(&light), 500);
     // Identified on the heavy vehicle (the preset's 5000 kg), run through the same step.
     let heavy = j_y_after(&setup(R), 500);
-    // The default [adaptive] settings.
-    let adaptive = j_y_after(&setup(&format!("{light}[adaptive]\nenabled = true\n")), 500);
+    // Issue 9's scheme: the switch safeguards of issue 24 off.
+    let adaptive = j_y_after(
+        &setup(&format!("{light}[adaptive]\nenabled = true\n{ISSUE_9}")),
+        500,
+    );
+    // The default [adaptive] settings: a switch needs closed-loop evidence and is reverted
+    // on probation if the measured cost rises, so it adapts more slowly.
+    let safe = j_y_after(&setup(&format!("{light}[adaptive]\nenabled = true\n")), 500);
     eprintln!(
-        "J_y after the step (R = 1e-8): fixed light {fixed_light:.4}, offline heavy {heavy:.4}, adaptive {adaptive:.4}"
+        "J_y after the step (R = 1e-8): fixed light {fixed_light:.4}, offline heavy {heavy:.4}, adaptive {adaptive:.4}, with the defaults {safe:.4}"
     );
     assert!(
         adaptive <= 1.1 * heavy,
@@ -79,9 +85,17 @@ fn adaptive_preview_gpc_follows_a_payload_step() {
         adaptive < fixed_light,
         "adaptive {adaptive} vs fixed light {fixed_light}"
     );
+    assert!(
+        safe < 0.5 * fixed_light,
+        "defaults: adaptive {safe} vs fixed light {fixed_light}"
+    );
 }
 
-/// Neighbouring settings meet both parts too (one setting changed at a time).
+/// Issue 9's adaptive scheme: no closed-loop test, no probation (issue 24's safeguards).
+const ISSUE_9: &str = "closed_loop_margin = 0.0\nrevert_factor = 0.0\n";
+
+/// Neighbouring settings of issue 9's scheme meet both parts too (one setting changed at a
+/// time).
 #[test]
 fn neighbouring_adaptive_settings_also_meet_both_parts() {
     let light = format!("[vehicle]\nsprung_mass_kg = 2210.0\n{R}");
@@ -99,13 +113,122 @@ fn neighbouring_adaptive_settings_also_meet_both_parts() {
         "validation_margin = 1.1",
     ] {
         let adaptive = j_y_after(
-            &setup(&format!("{light}[adaptive]\nenabled = true\n{change}\n")),
+            &setup(&format!(
+                "{light}[adaptive]\nenabled = true\n{ISSUE_9}{change}\n"
+            )),
             500,
         );
         eprintln!("{change}: adaptive {adaptive:.4}");
         assert!(
             adaptive <= 1.1 * heavy && adaptive < fixed_light,
             "{change}: adaptive {adaptive}, offline heavy {heavy}, fixed light {fixed_light}"
+        );
+    }
+}
+
+/// Ĵ_y of `controller` on `road` at `speed` for an experiment, fixed and adaptive (the
+/// default `[adaptive]` settings).
+fn fixed_and_adaptive(
+    toml: &str,
+    road: &str,
+    speed: f64,
+    controller: ControllerKind,
+) -> (f64, f64) {
+    let j = |adaptive: bool| {
+        let e = Experiment::from_toml_str(
+            &format!(
+                "{toml}[sweep]\nroads = [\"{road}\"]\nspeeds_kmh = [{speed}]\ncontrollers = [\"{}\"]\n[adaptive]\nenabled = {adaptive}\n",
+                controller.name()
+            ),
+            "test",
+            Path::new("."),
+        )
+        .unwrap();
+        let s = Setup::new(e).unwrap();
+        let spec = RunSpec {
+            road_name: road.into(),
+            road: s.roads[road].clone(),
+            speed_kmh: speed,
+            controller,
+        };
+        let t = run(&s, &spec).unwrap();
+        let open = run(
+            &s,
+            &RunSpec {
+                controller: ControllerKind::Passive,
+                ..spec
+            },
+        )
+        .unwrap();
+        let j_y = |t: &sim::trace::Trace| sim::sweep::trace_metrics(&s, t).unwrap().j_y;
+        j_y(&t) / j_y(&open)
+    };
+    (j(false), j(true))
+}
+
+/// Issue 24: on the full car, with the default settings, adaptive GPC is never more than
+/// 2 % worse than the fixed law, in the cases where issue 9's scheme was worst (13.1 ×,
+/// 469 ×, 7.0 × and 23.3 × the fixed law: no change, 6500 kg and 8000 kg payload steps at
+/// 3 s, an ISO 8608 class C road turning to class E at 50 m; `docs/adaptive.md`).
+#[test]
+fn adaptive_gpc_is_never_worse_than_the_fixed_law() {
+    let payload = |kg: f64| format!("[payload]\nat_s = 3.0\nsprung_mass_kg = {kg}\n");
+    let road_change = "[[road]]\nname = \"isoC\"\niso8608_class = \"C\"\nlength_m = 400.0\n\
+        [[road]]\nname = \"isoE\"\niso8608_class = \"E\"\nlength_m = 400.0\nseed = 2\n\
+        [road_change]\nat_m = 50.0\nroad = \"isoE\"\n";
+    for (what, toml, road, speed, c) in [
+        (
+            "no change",
+            String::new(),
+            "sine",
+            5.0,
+            ControllerKind::GpcImplicit,
+        ),
+        (
+            "6500 kg",
+            payload(6500.0),
+            "perryman3",
+            10.0,
+            ControllerKind::GpcImplicit,
+        ),
+        (
+            "8000 kg",
+            payload(8000.0),
+            "perryman3",
+            20.0,
+            ControllerKind::GpcImplicit,
+        ),
+        (
+            "8000 kg",
+            payload(8000.0),
+            "perryman3",
+            20.0,
+            ControllerKind::GpcPreview,
+        ),
+        (
+            "8000 kg",
+            payload(8000.0),
+            "perryman3",
+            40.0,
+            ControllerKind::GpcPreview,
+        ),
+        (
+            "class C to E",
+            road_change.to_owned(),
+            "isoC",
+            5.0,
+            ControllerKind::GpcExplicit,
+        ),
+    ] {
+        let (fixed, adaptive) = fixed_and_adaptive(&toml, road, speed, c);
+        eprintln!(
+            "{what}, {road} {speed} km/h, {}: Ĵ_y fixed {fixed:.4}, adaptive {adaptive:.4}",
+            c.name()
+        );
+        assert!(
+            adaptive <= 1.02 * fixed,
+            "{what}, {road} {speed} km/h, {}: adaptive {adaptive} vs fixed {fixed}",
+            c.name()
         );
     }
 }

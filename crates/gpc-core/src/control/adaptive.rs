@@ -44,6 +44,7 @@ use rand_distr::{Distribution, StandardNormal};
 /// assert_eq!((s.redesign_every, s.check_every, s.window), (200, 25, 200));
 /// assert_eq!((s.validation_samples, s.validation_margin), (25, 1.05));
 /// assert_eq!(s.max_closed_loop_radius, 1.0);
+/// assert_eq!((s.closed_loop_margin, s.revert_factor), (1.1, 1.5));
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct AdaptiveSettings {
@@ -85,6 +86,19 @@ pub struct AdaptiveSettings {
     /// design that is unstable on its own model is rejected, as in the stability checks of
     /// supervised adaptive control; `f64::INFINITY` switches the test off).
     pub max_closed_loop_radius: f64,
+    /// Closed-loop evidence for a switch (default 1.1; 0 switches the test off): a
+    /// candidate that passed its validation is switched to only if its gains, closed around
+    /// the candidate model and around the running model over the recent window, give a GPC
+    /// cost at least this factor lower than the running gains' on the record
+    /// ([`predicted_closed_loop_cost`]). A model that predicts better one step ahead can
+    /// still make a worse controller; this compares the controllers, not the models.
+    pub closed_loop_margin: f64,
+    /// Probation after a switch (default 1.5; 0: off): for one `window` after a switch the
+    /// measured GPC cost per sample is compared with the one of the window before it at
+    /// every `check_every`-th sample; above this factor the previous gains and model come
+    /// back (bumplessly) and no redesign is tried for the next `redesign_every` samples.
+    /// Models identified in closed loop can both be wrong the same way; the plant is not.
+    pub revert_factor: f64,
 }
 
 impl Default for AdaptiveSettings {
@@ -101,6 +115,8 @@ impl Default for AdaptiveSettings {
             validation_samples: 25,
             validation_margin: 1.05,
             max_closed_loop_radius: 1.0,
+            closed_loop_margin: 1.1,
+            revert_factor: 1.5,
         }
     }
 }
@@ -133,6 +149,23 @@ pub enum AdaptiveEvent {
     },
     /// A candidate was designed and is being validated on fresh samples.
     Validating,
+    /// On probation after a switch, the measured cost per sample rose above
+    /// `revert_factor` times the window's before it: the previous gains are back.
+    Reverted {
+        /// Cost per sample before the switch.
+        before: f64,
+        /// Cost per sample since the switch.
+        after: f64,
+    },
+    /// Closed around the candidate model and around the running model over the recent
+    /// window, the candidate gains' predicted GPC cost (the larger of the two) was not
+    /// lower than the running gains' by the margin: previous gains kept.
+    KeptWorseClosedLoop {
+        /// Cost of the running gains (on the record: the measured one).
+        running: f64,
+        /// The larger predicted cost of the candidate gains.
+        candidate: f64,
+    },
     /// The candidate predicted the fresh samples no better than the running model (by the
     /// margin): previous gains kept.
     KeptFailedValidation {
@@ -141,6 +174,18 @@ pub enum AdaptiveEvent {
         /// RMS error of the candidate on the fresh samples.
         candidate: f64,
     },
+}
+
+/// The gains and model a switch replaced, kept while the new ones are on probation.
+#[derive(Debug, Clone)]
+struct Probation {
+    model: ArxModel,
+    gains: GpcGains,
+    /// Measured cost per sample over the window before the switch.
+    before: f64,
+    /// Cost and samples since the switch.
+    sum: f64,
+    samples: usize,
 }
 
 /// A designed candidate waiting for its validation.
@@ -159,6 +204,8 @@ pub struct AdaptiveGpc {
     spec: ArxSpec,
     acc: ArxAccumulator,
     model: ArxModel,
+    /// The running gains (the closed-loop test closes them around a candidate model).
+    gains: GpcGains,
     ctl: GpcController,
     u_applied: Vec<f64>,
     /// One-sample blocks handed to the accumulator (kept to avoid allocating per step).
@@ -175,6 +222,10 @@ pub struct AdaptiveGpc {
     last_rms: f64,
     redesigns: usize,
     candidate: Option<Candidate>,
+    probation: Option<Probation>,
+    /// The running gains' weights (the probation's measured cost).
+    q1: Mat<f64>,
+    r1: Mat<f64>,
     event: AdaptiveEvent,
     rng: ChaCha8Rng,
     u_out: Vec<f64>,
@@ -210,6 +261,22 @@ impl AdaptiveGpc {
         if settings.max_closed_loop_radius.is_nan() || settings.max_closed_loop_radius <= 0.0 {
             return Err(bad("max_closed_loop_radius", "must be > 0"));
         }
+        if !(settings.closed_loop_margin == 0.0
+            || (settings.closed_loop_margin.is_finite() && settings.closed_loop_margin >= 1.0))
+        {
+            return Err(bad(
+                "closed_loop_margin",
+                "must be 0 (off) or a finite number ≥ 1",
+            ));
+        }
+        if !(settings.revert_factor == 0.0
+            || (settings.revert_factor.is_finite() && settings.revert_factor >= 1.0))
+        {
+            return Err(bad(
+                "revert_factor",
+                "must be 0 (off) or a finite number ≥ 1",
+            ));
+        }
         if !(settings.error_trigger.is_finite() && settings.error_trigger > 1.0) {
             return Err(bad("error_trigger", "must be a finite number > 1"));
         }
@@ -224,12 +291,15 @@ impl AdaptiveGpc {
         {
             return Err(bad("spec", "must have the initial model's channels"));
         }
-        let ctl = GpcController::new(GpcGains::new(&model, &settings.gpc)?);
+        let gains = GpcGains::new(&model, &settings.gpc)?;
+        let ctl = GpcController::new(gains.clone());
         if !(settings.dither_std.is_finite() && settings.dither_std >= 0.0) {
             return Err(bad("dither_std", "must be ≥ 0"));
         }
         let width = spec.n_outputs + spec.n_controls + spec.n_disturbances;
         let spec_rc = spec.n_controls;
+        let q1 = settings.gpc.q1.to_matrix("q1", spec.n_outputs)?;
+        let r1 = settings.gpc.r1.to_matrix("r1", spec.n_controls)?;
         Ok(Self {
             ring: vec![0.0; settings.window * width],
             u_applied: vec![0.0; spec.n_controls],
@@ -238,6 +308,7 @@ impl AdaptiveGpc {
             d_row: Mat::zeros(1, spec.n_disturbances),
             acc,
             model,
+            gains,
             ctl,
             spec,
             filled: 0,
@@ -248,6 +319,9 @@ impl AdaptiveGpc {
             last_rms: f64::NAN,
             redesigns: 0,
             candidate: None,
+            probation: None,
+            q1,
+            r1,
             event: AdaptiveEvent::None,
             rng: ChaCha8Rng::seed_from_u64(settings.dither_seed),
             u_out: vec![0.0; spec_rc],
@@ -367,6 +441,7 @@ impl AdaptiveGpc {
         if let Some(c) = self.candidate.as_mut() {
             c.age += 1;
         }
+        self.probation_step(y_prev);
         if self.since_check >= self.settings.check_every && self.filled == self.settings.window {
             self.since_check = 0;
             self.check();
@@ -448,13 +523,112 @@ impl AdaptiveGpc {
             self.event = AdaptiveEvent::KeptFailedValidation { running, candidate };
             return;
         }
+        let margin = self.settings.closed_loop_margin;
+        if margin > 0.0 {
+            let (u, y, d) = self.window();
+            // The running gains' cost is the one measured on the record (closed around any
+            // model with its residuals they would reproduce it, but only in exact
+            // arithmetic: an unstable pair amplifies the rounding). The candidate must beat
+            // it on the candidate model *and* on the running model, so that a candidate
+            // model that flatters its own gains is not believed alone, and its gains must
+            // also be stable on the running model.
+            let cost = |plant: &ArxModel, g: &GpcGains| {
+                predicted_closed_loop_cost(plant, g, &u, &y, &d).unwrap_or(f64::INFINITY)
+            };
+            let j_run = recorded_cost(&self.gains, self.spec.order, &u, &y).unwrap_or(f64::NAN);
+            let stable_on_running = !self.settings.max_closed_loop_radius.is_finite()
+                || closed_loop_radius(&self.model, &c.gains) < self.settings.max_closed_loop_radius;
+            let j_cand = if stable_on_running {
+                cost(&c.model, &c.gains).max(cost(&self.model, &c.gains))
+            } else {
+                f64::INFINITY
+            };
+            // NaN counts as worse.
+            let better = j_cand * margin <= j_run;
+            if !better {
+                self.event = AdaptiveEvent::KeptWorseClosedLoop {
+                    running: j_run,
+                    candidate: j_cand,
+                };
+                return;
+            }
+        }
+        let before = self.probation_baseline();
+        let (old_model, old_gains) = (self.model.clone(), self.gains.clone());
         self.switch_to(c.model, c.gains, candidate);
+        if self.event == AdaptiveEvent::Redesigned && self.settings.revert_factor > 0.0 {
+            self.probation = Some(Probation {
+                model: old_model,
+                gains: old_gains,
+                before,
+                sum: 0.0,
+                samples: 0,
+            });
+        }
+    }
+
+    /// Measured cost per sample of the recent window (the probation's reference).
+    fn probation_baseline(&self) -> f64 {
+        let (u, y, _) = self.window();
+        let from = self.spec.order.min(y.nrows());
+        let n = (y.nrows() - from).max(1);
+        recorded_cost(&self.gains, from, &u, &y).map_or(f64::NAN, |c| c / n as f64)
+    }
+
+    /// Adds the sample just pushed to the probation's cost; reverts to the previous gains
+    /// when it has grown beyond `revert_factor` times the cost before the switch, and ends
+    /// the probation after one window.
+    fn probation_step(&mut self, y_prev: &[f64]) {
+        let Some(p) = self.probation.as_mut() else {
+            return;
+        };
+        let (m, rc) = (y_prev.len(), self.u_applied.len());
+        let mut c = 0.0;
+        for a in 0..m {
+            for b in 0..m {
+                c += y_prev[a] * self.q1[(a, b)] * y_prev[b];
+            }
+        }
+        for i in 0..rc {
+            for j in 0..rc {
+                c += self.u_applied[i] * self.r1[(i, j)] * self.u_applied[j];
+            }
+        }
+        p.sum += c;
+        p.samples += 1;
+        if p.samples % self.settings.check_every == 0 {
+            let after = p.sum / p.samples as f64;
+            // NaN counts as worse.
+            let within = after <= self.settings.revert_factor * p.before;
+            if !within {
+                let Some(p) = self.probation.take() else {
+                    return;
+                };
+                if let Ok(ctl) = self.ctl.with_gains(p.gains.clone()) {
+                    self.ctl = ctl;
+                    self.gains = p.gains;
+                    self.model = p.model;
+                    self.candidate = None;
+                    self.since_redesign = 0;
+                    self.baseline_rms = f64::NAN;
+                    self.event = AdaptiveEvent::Reverted {
+                        before: p.before,
+                        after,
+                    };
+                }
+                return;
+            }
+        }
+        if p.samples >= self.settings.window {
+            self.probation = None;
+        }
     }
 
     fn switch_to(&mut self, model: ArxModel, gains: GpcGains, rms: f64) {
-        match self.ctl.with_gains(gains) {
+        match self.ctl.with_gains(gains.clone()) {
             Ok(ctl) => {
                 self.ctl = ctl;
+                self.gains = gains;
                 self.model = model;
                 self.baseline_rms = rms;
                 self.last_rms = rms;
@@ -522,6 +696,145 @@ impl AdaptiveGpc {
         });
         self.event = AdaptiveEvent::Validating;
     }
+}
+
+/// The GPC cost `Σ y(k)ᵀQ₁y(k) + u(k)ᵀR₁u(k)` (the gains' own weights) of `gains` closed
+/// around `plant` over a recorded window `(u, y, d)` (time order, rows = samples): the
+/// plant's one-step residuals on the record are taken as its output disturbance, so with
+/// the recorded commands it reproduces the record exactly; the controller then replaces
+/// the commands from sample `p` on, reading the recorded `d` (and, for preview, the
+/// recorded heights ahead, the last one held past the window's end). The cost is summed
+/// from sample `p`. The adaptive controller's closed-loop test
+/// (`AdaptiveSettings::closed_loop_margin`); public so that a switch can be checked on its
+/// own.
+///
+/// # Errors
+/// A window of other channels than `plant`, or gains of another size.
+pub fn predicted_closed_loop_cost(
+    plant: &ArxModel,
+    gains: &GpcGains,
+    u: &Mat<f64>,
+    y: &Mat<f64>,
+    d: &Mat<f64>,
+) -> Result<f64, ControlError> {
+    let (p, m, rc) = (plant.order(), plant.n_outputs(), plant.n_controls());
+    let rd_law = gains.n_disturbances;
+    let n = y.nrows();
+    if u.nrows() != n
+        || d.nrows() != n
+        || y.ncols() != m
+        || u.ncols() != rc
+        || d.ncols() != plant.n_disturbances()
+        || gains.n_outputs != m
+        || gains.n_controls != rc
+        || rd_law > d.ncols()
+    {
+        return Err(ControlError::Incompatible {
+            reason: "the window, the plant model and the gains have different channels".into(),
+        });
+    }
+    let q1 = gains.settings.q1.to_matrix("q1", m)?;
+    let r1 = gains.settings.r1.to_matrix("r1", rc)?;
+    // One step of the plant at sample k from the histories in (ys, us) and the record's d.
+    let one_step = |ys: &Mat<f64>, us: &Mat<f64>, k: usize, a: usize| {
+        let mut acc = plant.offset()[a];
+        for i in 1..=p {
+            let al = plant.alpha(i);
+            for b in 0..m {
+                acc += al[(a, b)] * ys[(k - i, b)];
+            }
+        }
+        for i in 0..=p {
+            let be = plant.beta(i);
+            for j in 0..rc {
+                acc += be[(a, j)] * us[(k - i, j)];
+            }
+            if let Some(g) = plant.gamma(i) {
+                for j in 0..d.ncols() {
+                    acc += g[(a, j)] * d[(k - i, j)];
+                }
+            }
+        }
+        acc
+    };
+    let residual = Mat::from_fn(n, m, |k, a| {
+        if k < p {
+            0.0
+        } else {
+            y[(k, a)] - one_step(y, u, k, a)
+        }
+    });
+    let mut ctl = GpcController::new(gains.clone());
+    let hd = gains.preview();
+    let mut ys = y.clone();
+    let mut us = u.clone();
+    let mut d_prev = vec![0.0; rd_law];
+    let mut preview = vec![0.0; hd * rd_law];
+    let mut y_prev = vec![0.0; m];
+    let mut cost = 0.0;
+    for k in 1..n {
+        for a in 0..m {
+            y_prev[a] = ys[(k - 1, a)];
+        }
+        for j in 0..rd_law {
+            d_prev[j] = d[(k - 1, j)];
+        }
+        for l in 0..hd {
+            for j in 0..rd_law {
+                preview[l * rd_law + j] = d[((k + l).min(n - 1), j)];
+            }
+        }
+        let applied: Vec<f64> = (0..rc).map(|j| us[(k - 1, j)]).collect();
+        ctl.set_applied(&applied)?;
+        let cmd = ctl.step(&y_prev, &d_prev, &preview)?;
+        if k < p {
+            continue;
+        }
+        for j in 0..rc {
+            us[(k, j)] = cmd[j];
+        }
+        for a in 0..m {
+            ys[(k, a)] = one_step(&ys, &us, k, a) + residual[(k, a)];
+        }
+        for a in 0..m {
+            for b in 0..m {
+                cost += ys[(k, a)] * q1[(a, b)] * ys[(k, b)];
+            }
+        }
+        for i in 0..rc {
+            for j in 0..rc {
+                cost += us[(k, i)] * r1[(i, j)] * us[(k, j)];
+            }
+        }
+    }
+    Ok(cost)
+}
+
+/// The GPC cost `Σ y(k)ᵀQ₁y(k) + u(k)ᵀR₁u(k)` of a record from sample `from` on, with the
+/// weights of `gains` (what [`predicted_closed_loop_cost`] gives for the gains that made the
+/// record).
+fn recorded_cost(
+    gains: &GpcGains,
+    from: usize,
+    u: &Mat<f64>,
+    y: &Mat<f64>,
+) -> Result<f64, ControlError> {
+    let q1 = gains.settings.q1.to_matrix("q1", y.ncols())?;
+    let r1 = gains.settings.r1.to_matrix("r1", u.ncols())?;
+    let mut cost = 0.0;
+    for k in from..y.nrows() {
+        for a in 0..y.ncols() {
+            for b in 0..y.ncols() {
+                cost += y[(k, a)] * q1[(a, b)] * y[(k, b)];
+            }
+        }
+        for i in 0..u.ncols() {
+            for j in 0..u.ncols() {
+                cost += u[(k, i)] * r1[(i, j)] * u[(k, j)];
+            }
+        }
+    }
+    Ok(cost)
 }
 
 /// Spectral radius of the loop of `gains` closed around `model`, disturbances and preview

@@ -23,4 +23,6 @@ pub use dual_qp::{DualActiveSet, DualQpError};
 mod export;
 pub use export::{GAINS_FORMAT, GAINS_FORMAT_VERSION, GainExport};
 mod adaptive;
-pub use adaptive::{AdaptiveEvent, AdaptiveGpc, AdaptiveSettings, closed_loop_radius};
+pub use adaptive::{
+    AdaptiveEvent, AdaptiveGpc, AdaptiveSettings, closed_loop_radius, predicted_closed_loop_cost,
+};
