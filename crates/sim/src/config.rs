@@ -265,7 +265,7 @@ impl Default for MrDamperSection {
 
 /// `[payload]`: a load taken on mid-run (issue 9): at `at_s` the sprung mass and the
 /// pitch and roll inertias step to new values (inertias scaled with the mass unless
-/// given). The vehicle is taken to be at its new static equilibrium with the same
+/// given), and/or the passive dampers change (`damper_scale`, issue 24). The vehicle is taken to be at its new static equilibrium with the same
 /// deviation state (the load is set down gently).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -278,6 +278,9 @@ pub struct PayloadSection {
     pub pitch_inertia_kgm2: Option<f64>,
     /// Roll inertia after the step, kg·m² (default: scaled with the mass).
     pub roll_inertia_kgm2: Option<f64>,
+    /// The passive dampers' rates after the step, as a multiple of the preset's (a damper
+    /// failure: e.g. 0.3; range 0 … 10; default: unchanged). With or without a mass.
+    pub damper_scale: Option<f64>,
 }
 
 /// `[road_change]`: the road changes mid-run (issue 9), e.g. ISO 8608 class C to E.
@@ -1223,10 +1226,21 @@ impl Experiment {
                 positive_finite(self, field, x)?;
             }
         }
+        if let Some(c) = self.payload.damper_scale
+            && !(c.is_finite() && (0.0..=10.0).contains(&c))
+        {
+            return Err(self.invalid(
+                "payload.damper_scale",
+                format!("must lie in 0 … 10, got {c}"),
+            ));
+        }
         if let Some(t) = self.payload.at_s {
             positive_finite(self, "payload.at_s", t)?;
-            if self.payload.sprung_mass_kg.is_none() {
-                return Err(self.invalid("payload.sprung_mass_kg", "give the mass after the step"));
+            if self.payload.sprung_mass_kg.is_none() && self.payload.damper_scale.is_none() {
+                return Err(self.invalid(
+                    "payload.sprung_mass_kg",
+                    "give the mass (or payload.damper_scale) after the step",
+                ));
             }
         }
         match (&self.road_change.at_m, &self.road_change.road) {
@@ -1624,6 +1638,14 @@ mod tests {
         assert!(err("[ride]\nhd = 101").contains("ride.hd"));
         assert!(err("[ride]\nmove_blocks = [60, 60]").contains("ride.move_blocks"));
         assert!(err("[ride]\nq_accel = [1.0]").contains("ride.q_accel"));
+        assert!(err("[payload]\nat_s = 1.0\ndamper_scale = -0.5").contains("payload.damper_scale"));
+        assert!(err("[payload]\nat_s = 1.0").contains("payload.sprung_mass_kg"));
+        assert!(
+            err("[adaptive]\nclosed_loop_margin = 0.5").contains("adaptive.closed_loop_margin")
+        );
+        assert!(err("[adaptive]\nrevert_factor = -1.0").contains("adaptive.revert_factor"));
+        assert!(err("[bgpc]\npasses = 0").contains("bgpc.passes"));
+        assert!(err("[bgpc]\nr1 = 0.0").contains("bgpc.r1"));
         assert!(err("[ride]\nconstraint_horizon = 0").contains("ride.constraint_horizon"));
         assert!(err("[gpc]\nfuture_disturbance = \"later\"").contains("future_disturbance"));
         assert!(err("[controller.gpc-ride]\nr1 = 1.0").contains("controller.gpc-ride"));

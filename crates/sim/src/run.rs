@@ -123,17 +123,20 @@ pub fn run_with(setup: &Setup, spec: &RunSpec, design: &Design) -> Result<Trace,
     }
     // A payload step rebuilds the plant (same deviation state) at its step; the new plant's
     // clock starts at 0, so it drives the road from where the old one was.
-    let payload = match (e.payload.at_s, e.payload.sprung_mass_kg) {
-        (Some(at), Some(m_kg)) => Some((
-            (at / dt).round() as usize,
-            vehicle.params.with_sprung_mass(
+    let payload = e.payload.at_s.map(|at| {
+        let mut params = vehicle.params.clone();
+        if let Some(m_kg) = e.payload.sprung_mass_kg {
+            params = params.with_sprung_mass(
                 m_kg,
                 e.payload.pitch_inertia_kgm2,
                 e.payload.roll_inertia_kgm2,
-            ),
-        )),
-        _ => None,
-    };
+            );
+        }
+        if let Some(c) = e.payload.damper_scale {
+            params = params.with_damper_scale(c);
+        }
+        ((at / dt).round() as usize, params)
+    });
     let mut plant_inputs = inputs.clone();
     let mut t0 = 0.0;
     // Road heights under the tires at t_k (carried over from the end of the previous step).

@@ -45,6 +45,27 @@ impl VehicleParams {
     }
 }
 
+impl VehicleParams {
+    /// The same vehicle with every passive damper's rates (compression and rebound)
+    /// multiplied by `scale` (a damper failure or a worn damper).
+    #[must_use]
+    pub fn with_damper_scale(&self, scale: f64) -> Self {
+        let s = |p: &mut vehicle_dyn::SuspensionParams| {
+            p.damper_compression_strut_ns_per_m *= scale;
+            p.damper_rebound_strut_ns_per_m *= scale;
+        };
+        let mut q = self.clone();
+        match &mut q {
+            VehicleParams::Full(p) => {
+                s(&mut p.front.suspension);
+                s(&mut p.rear.suspension);
+            }
+            VehicleParams::Quarter(p) => s(&mut p.suspension),
+        }
+        q
+    }
+}
+
 /// A plant of either model (static dispatch in the hot loop).
 /// One plant per run, built once and stepped in place: the size difference does not
 /// matter, and boxing would add an indirection to every step.
