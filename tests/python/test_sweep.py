@@ -103,10 +103,15 @@ def test_adaptive_sweep_with_payload_step(tmp_path):
     )
     fixed = ridectl.sweep(exp, speeds_kmh=[40])
     adapted = ridectl.sweep(exp, speeds_kmh=[40], adaptive=True)
-    # Same open loop; the adaptive law commands something else and still controls.
+    # Same open loop; with the default safeguards (issue 24) never more than 2 % worse.
     assert fixed["j_y"][0] == adapted["j_y"][0]
-    assert adapted["j_y_hat"][1] != fixed["j_y_hat"][1]
-    assert 0.0 < adapted["j_y_hat"][1] < 1.0
+    assert adapted["j_y_hat"][1] <= 1.02 * fixed["j_y_hat"][1]
+    # Issue 9's scheme (safeguards off) switches gains: it commands something else and
+    # still controls.
+    exp.write_text(exp.read_text() + "[adaptive]\nclosed_loop_margin = 0.0\nrevert_factor = 0.0\n")
+    eager = ridectl.sweep(exp, speeds_kmh=[40], adaptive=True)
+    assert eager["j_y_hat"][1] != fixed["j_y_hat"][1]
+    assert 0.0 < eager["j_y_hat"][1] < 1.0
 
 
 def test_ride_preset_and_future_disturbance_from_python(tmp_path):
