@@ -1306,6 +1306,17 @@ impl Experiment {
         }
 
         self.validate_response_match()?;
+        if self.identification.data_file.is_some()
+            && self.bgpc.form == BgpcForm::Coefficient
+            && self.controllers().contains(&ControllerKind::Bgpc)
+        {
+            return Err(self.invalid(
+                "bgpc.form",
+                "the coefficient form identifies its own model of the MR vehicle from the \
+                 simulated experiment; with identification.data_file use form = \"current\" \
+                 or drop bgpc",
+            ));
+        }
         if !(1..=20).contains(&self.bgpc.passes) {
             return Err(self.invalid(
                 "bgpc.passes",
@@ -1645,6 +1656,10 @@ mod tests {
         );
         assert!(err("[adaptive]\nrevert_factor = -1.0").contains("adaptive.revert_factor"));
         assert!(err("[bgpc]\npasses = 0").contains("bgpc.passes"));
+        assert!(
+            err("[sweep]\ncontrollers = [\"bgpc\"]\n[identification]\ndata_file = \"id.csv\"")
+                .contains("bgpc.form")
+        );
         assert!(err("[bgpc]\nr1 = 0.0").contains("bgpc.r1"));
         assert!(err("[ride]\nconstraint_horizon = 0").contains("ride.constraint_horizon"));
         assert!(err("[gpc]\nfuture_disturbance = \"later\"").contains("future_disturbance"));
