@@ -281,6 +281,9 @@ pub struct PayloadSection {
     /// The passive dampers' rates after the step, as a multiple of the preset's (a damper
     /// failure: e.g. 0.3; range 0 … 10; default: unchanged). With or without a mass.
     pub damper_scale: Option<f64>,
+    /// The tyres' vertical stiffness after the step, as a multiple of the preset's (a
+    /// pressure change: e.g. 0.5 for deflated tyres; range 0.1 … 10; default: unchanged).
+    pub tire_stiffness_scale: Option<f64>,
 }
 
 /// `[road_change]`: the road changes mid-run (issue 9), e.g. ISO 8608 class C to E.
@@ -1234,12 +1237,23 @@ impl Experiment {
                 format!("must lie in 0 … 10, got {c}"),
             ));
         }
+        if let Some(c) = self.payload.tire_stiffness_scale
+            && !(c.is_finite() && (0.1..=10.0).contains(&c))
+        {
+            return Err(self.invalid(
+                "payload.tire_stiffness_scale",
+                format!("must lie in 0.1 … 10, got {c}"),
+            ));
+        }
         if let Some(t) = self.payload.at_s {
             positive_finite(self, "payload.at_s", t)?;
-            if self.payload.sprung_mass_kg.is_none() && self.payload.damper_scale.is_none() {
+            if self.payload.sprung_mass_kg.is_none()
+                && self.payload.damper_scale.is_none()
+                && self.payload.tire_stiffness_scale.is_none()
+            {
                 return Err(self.invalid(
                     "payload.sprung_mass_kg",
-                    "give the mass (or payload.damper_scale) after the step",
+                    "give the mass (or payload.damper_scale, tire_stiffness_scale) after the step",
                 ));
             }
         }
@@ -1650,6 +1664,10 @@ mod tests {
         assert!(err("[ride]\nmove_blocks = [60, 60]").contains("ride.move_blocks"));
         assert!(err("[ride]\nq_accel = [1.0]").contains("ride.q_accel"));
         assert!(err("[payload]\nat_s = 1.0\ndamper_scale = -0.5").contains("payload.damper_scale"));
+        assert!(
+            err("[payload]\nat_s = 1.0\ntire_stiffness_scale = 0.0")
+                .contains("payload.tire_stiffness_scale")
+        );
         assert!(err("[payload]\nat_s = 1.0").contains("payload.sprung_mass_kg"));
         assert!(
             err("[adaptive]\nclosed_loop_margin = 0.5").contains("adaptive.closed_loop_margin")

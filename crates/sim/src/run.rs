@@ -135,6 +135,9 @@ pub fn run_with(setup: &Setup, spec: &RunSpec, design: &Design) -> Result<Trace,
         if let Some(c) = e.payload.damper_scale {
             params = params.with_damper_scale(c);
         }
+        if let Some(c) = e.payload.tire_stiffness_scale {
+            params = params.with_tire_stiffness_scale(c);
+        }
         ((at / dt).round() as usize, params)
     });
     let mut plant_inputs = inputs.clone();

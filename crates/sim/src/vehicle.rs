@@ -64,6 +64,21 @@ impl VehicleParams {
         }
         q
     }
+
+    /// The same vehicle with every tyre's vertical stiffness multiplied by `scale` (a tyre
+    /// pressure change).
+    #[must_use]
+    pub fn with_tire_stiffness_scale(&self, scale: f64) -> Self {
+        let mut q = self.clone();
+        match &mut q {
+            VehicleParams::Full(p) => {
+                p.front.tire.stiffness_n_per_m *= scale;
+                p.rear.tire.stiffness_n_per_m *= scale;
+            }
+            VehicleParams::Quarter(p) => p.tire.stiffness_n_per_m *= scale,
+        }
+        q
+    }
 }
 
 /// A plant of either model (static dispatch in the hot loop).
