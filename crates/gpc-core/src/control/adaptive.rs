@@ -15,6 +15,14 @@
 //! [`AdaptiveGpc::last_event`] says why. The switch is bumpless: the new controller keeps
 //! the measured history ([`GpcController::with_gains`]).
 //!
+//! A better predictor is not yet a better controller, so a validated candidate also needs
+//! closed-loop evidence: its gains, closed around the candidate model and around the
+//! running model over the recent window ([`predicted_closed_loop_cost`]), must beat the
+//! running gains' recorded cost by `closed_loop_margin`, and be stable on the running model.
+//! Both models are fitted to the same closed-loop data and can be wrong alike, so a switch
+//! is then on probation for one window: if the measured cost per sample rises above
+//! `revert_factor` times the window's before the switch, the previous gains come back.
+//!
 //! [`AdaptiveGpc::seed`] starts the recursive identification from the data the initial
 //! model was identified on, as recursive least squares is started from a batch estimate
 //! and its information matrix instead of an arbitrary start (Åström & Wittenmark 1995,
