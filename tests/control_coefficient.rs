@@ -412,3 +412,50 @@ fn bad_settings_and_signals_are_refused() {
         })
     ));
 }
+
+/// The explicit variant with the last road height held over the horizon (and the zero
+/// convention): one move is linear GPC of the same variant with one block, divided by the
+/// velocity, so the held disturbance's free response enters the coefficient law alike.
+#[test]
+fn one_move_explicit_is_linear_explicit_gpc_with_one_block() {
+    use gpc_core::control::FutureDisturbance;
+    for future in [FutureDisturbance::Hold, FutureDisturbance::Zero] {
+        let settings = |blocks: Vec<usize>| {
+            let mut s = GpcSettings::default()
+                .variant(Variant::Explicit)
+                .horizons(HP, if blocks.is_empty() { HP } else { blocks.len() }, 0)
+                .q1(Weight::Scalar(Q))
+                .r1_scalar(R)
+                .warm_up(WarmUp::ZeroCommand)
+                .move_blocks(blocks);
+            s.future_disturbance = future;
+            s
+        };
+        let mut c = CoefficientGpc::new(
+            GpcGains::new(&model(), &settings(Vec::new())).unwrap(),
+            CoefficientSettings {
+                coupling: vec![0],
+                move_blocks: vec![1],
+                bounds: bounds(1e-9, 1e9),
+                ..CoefficientSettings::default()
+            },
+        )
+        .unwrap();
+        let mut g = GpcController::new(GpcGains::new(&model(), &settings(vec![HP])).unwrap());
+        let mut step = |a: Option<f64>, y: &[f64], d: &[f64]| -> (f64, f64) {
+            if let Some(a) = a {
+                c.set_applied(&[a]).unwrap();
+                g.set_applied(&[a]).unwrap();
+            }
+            c.step(y, d, &[]).unwrap();
+            (c.coefficient()[0], g.step(y, d, &[]).unwrap()[0])
+        };
+        step(None, &[PAST.y[0]], &[PAST.d[0]]);
+        let (coefficient, f) = step(Some(PAST.u[1]), &[PAST.y[1]], &[PAST.d[1]]);
+        let expected = -f / PAST.y[1];
+        assert!(
+            (coefficient - expected).abs() <= 1e-9 * expected.abs(),
+            "{future:?}: c = {coefficient}, linear explicit GPC gives {expected}"
+        );
+    }
+}
