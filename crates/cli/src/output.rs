@@ -10,44 +10,7 @@ use std::path::Path;
 /// # Errors
 /// The I/O error of creating, writing, syncing or renaming the file.
 pub fn write_atomically(path: &Path, contents: &[u8]) -> io::Result<()> {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    if !dir.is_dir() {
-        return Err(io::Error::new(
-            io::ErrorKind::NotFound,
-            format!("the directory {} does not exist", dir.display()),
-        ));
-    }
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".ridectl-")
-        .suffix(".tmp")
-        .tempfile_in(dir)
-        .map_err(|e| {
-            // tempfile's message names its random file; name the directory instead.
-            let kind = e.kind();
-            io::Error::new(
-                kind,
-                format!("cannot create a file in {}: {kind}", dir.display()),
-            )
-        })?;
-    tmp.write_all(contents)?;
-    tmp.flush()?;
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        // tempfile creates files readable by the owner only; a model file is ordinary data.
-        tmp.as_file()
-            .set_permissions(std::fs::Permissions::from_mode(0o644))?;
-    }
-    tmp.as_file().sync_all()?;
-    tmp.persist(path).map_err(|e| e.error)?;
-    // Make the rename durable; not every platform or file system can sync a directory.
-    if let Ok(d) = std::fs::File::open(dir) {
-        let _ = d.sync_all();
-    }
-    Ok(())
+    sim::output::write_atomic_io(path, false, |f| f.write_all(contents))
 }
 
 #[cfg(test)]

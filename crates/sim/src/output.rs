@@ -28,24 +28,70 @@ pub fn write_atomic_with<F>(path: &Path, write: F) -> Result<(), SimError>
 where
     F: FnOnce(&mut std::fs::File) -> Result<(), SimError>,
 {
-    let err = |e: std::io::Error| SimError::Output {
-        path: path.to_owned(),
-        message: e.to_string(),
-    };
+    let mut inner = None;
+    let r = write_atomic_io(path, true, |f| {
+        write(f).map_err(|e| {
+            inner = Some(e);
+            std::io::Error::other("the writer failed")
+        })
+    });
+    match (r, inner) {
+        (_, Some(e)) => Err(e),
+        (Err(e), None) => Err(SimError::Output {
+            path: path.to_owned(),
+            message: e.to_string(),
+        }),
+        (Ok(()), None) => Ok(()),
+    }
+}
+
+/// The one atomic-write implementation (the CLI's files use it too): `write` fills a
+/// temporary file in `path`'s directory (created first when `create_dirs`, otherwise it
+/// must exist), which is synced, made an ordinary file (0644) and renamed over `path`; the
+/// rename is then synced where the platform allows. On any error the temporary file is
+/// removed and `path` is left as it was.
+///
+/// # Errors
+/// The I/O error of creating the directory or the file, of `write`, or of the rename; a
+/// missing directory (without `create_dirs`) or a file that cannot be created names the
+/// directory.
+pub fn write_atomic_io<F>(path: &Path, create_dirs: bool, write: F) -> std::io::Result<()>
+where
+    F: FnOnce(&mut std::fs::File) -> std::io::Result<()>,
+{
+    use std::io;
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    std::fs::create_dir_all(dir).map_err(err)?;
+    if create_dirs {
+        std::fs::create_dir_all(dir)?;
+    } else if !dir.is_dir() {
+        return Err(io::Error::new(
+            io::ErrorKind::NotFound,
+            format!("the directory {} does not exist", dir.display()),
+        ));
+    }
     let mut tmp = tempfile::Builder::new()
         .prefix(".ridectl-")
         .suffix(".part")
         .tempfile_in(dir)
-        .map_err(err)?;
+        .map_err(|e| {
+            // tempfile's message names its random file; name the directory instead.
+            let kind = e.kind();
+            io::Error::new(
+                kind,
+                format!("cannot create a file in {}: {kind}", dir.display()),
+            )
+        })?;
     write(tmp.as_file_mut())?;
-    publish_mode(tmp.as_file()).map_err(err)?;
-    tmp.as_file().sync_all().map_err(err)?;
-    tmp.persist(path).map_err(|e| err(e.error))?;
+    publish_mode(tmp.as_file())?;
+    tmp.as_file().sync_all()?;
+    tmp.persist(path).map_err(|e| e.error)?;
+    // Make the rename durable; not every platform or file system can sync a directory.
+    if let Ok(d) = std::fs::File::open(dir) {
+        let _ = d.sync_all();
+    }
     Ok(())
 }
 
