@@ -48,9 +48,9 @@ pub enum Hysteresis {
 /// # Example
 ///
 /// ```
-/// use mr_damper::{BidirectionalPmDamper, BidirectionalPmParams};
+/// use mr_damper::BidirectionalPmDamper;
 ///
-/// let p = BidirectionalPmParams::hmmwv();
+/// let p = mr_damper::presets::hmmwv_bidirectional_params();
 /// assert_eq!(p.magnet_field_t, 0.30);
 /// assert!(BidirectionalPmDamper::new(p).is_ok());
 /// ```
@@ -78,20 +78,6 @@ pub struct BidirectionalPmParams {
     pub hysteresis: Hysteresis,
     /// The MR fluid.
     pub fluid: FluidCurve,
-}
-
-impl BidirectionalPmParams {
-    /// The HMMWV-size preset; see [`crate::presets::hmmwv_bidirectional`] for the sizing.
-    ///
-    /// # Example
-    ///
-    /// ```
-    /// let p = mr_damper::BidirectionalPmParams::hmmwv();
-    /// assert_eq!((p.current_min_a, p.current_max_a), (-1.0, 1.5));
-    /// ```
-    pub fn hmmwv() -> Self {
-        crate::presets::hmmwv_bidirectional_params()
-    }
 }
 
 /// The internal state of [`BidirectionalPmDamper`]: the Dahl hysteresis variable z ∈ [−1, 1]
@@ -157,8 +143,8 @@ impl BidirectionalPmDamper {
     /// # Example
     ///
     /// ```
-    /// use mr_damper::{BidirectionalPmDamper, BidirectionalPmParams, DamperError};
-    /// let mut p = BidirectionalPmParams::hmmwv();
+    /// use mr_damper::{BidirectionalPmDamper, DamperError};
+    /// let mut p = mr_damper::presets::hmmwv_bidirectional_params();
     /// p.current_max_a = -2.0; // below i_min
     /// assert!(matches!(BidirectionalPmDamper::new(p), Err(DamperError::InvalidParameter { .. })));
     /// ```

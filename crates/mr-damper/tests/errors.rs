@@ -37,7 +37,7 @@ fn pm_parameters_one_at_a_time() {
         ),
     ];
     for (edit, name) in cases {
-        let mut p = BidirectionalPmParams::hmmwv();
+        let mut p = mr_damper::presets::hmmwv_bidirectional_params();
         edit(&mut p);
         assert_eq!(name_of(BidirectionalPmDamper::new(p).unwrap_err()), name);
     }
