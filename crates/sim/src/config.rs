@@ -1359,7 +1359,7 @@ impl Experiment {
                 }
             }
             if let Some(c) = &r.iso8608_class
-                && crate::roads::parse_class(c).is_none()
+                && vehicle_dyn::road::RoadClass::from_letter(c).is_none()
             {
                 return Err(self.invalid(f("iso8608_class"), "must be one of A … H"));
             }

@@ -82,12 +82,6 @@ impl Road {
     }
 }
 
-/// ISO 8608 class from its letter (case-insensitive).
-#[must_use]
-pub fn parse_class(s: &str) -> Option<RoadClass> {
-    RoadClass::from_letter(s)
-}
-
 /// A built-in road by name (`sine`, `curb`, `perryman3`, `flat`).
 #[must_use]
 pub fn builtin(name: &str) -> Option<Road> {
@@ -131,7 +125,7 @@ pub fn build(e: &Experiment, name: &str, needed_m: f64) -> Result<Road, ConfigEr
             let class = t
                 .iso8608_class
                 .as_deref()
-                .and_then(parse_class)
+                .and_then(RoadClass::from_letter)
                 .ok_or_else(|| ConfigError::Invalid {
                     file: e.source.clone(),
                     field: format!("road `{name}`.iso8608_class"),
@@ -297,7 +291,7 @@ pub fn generate_csv(
     }
     match (iso8608, preset) {
         (Some(c), None) => {
-            let class = parse_class(c)
+            let class = RoadClass::from_letter(c)
                 .ok_or_else(|| bad(format!("unknown ISO 8608 class `{c}` (A … H)")))?;
             let t = Iso8608Params::class(class, length_m, seed)
                 .generate()
