@@ -7,9 +7,9 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use gpc_core::ArxModel;
 use gpc_core::control::{
-    BilinearGpc, BilinearSettings, BilinearStatus, CoefficientGpc, CoefficientSettings,
-    CoefficientStatus, ConstrainedGpc, ConstrainedStatus, ConstraintSettings, GpcController,
-    GpcGains, GpcSettings, OutputConstraint, Passivity, PassivityMode, Variant, WarmUp, Weight,
+    BilinearGpc, BilinearSettings, BilinearStatus, CoefficientStatus, ConstrainedGpc,
+    ConstrainedStatus, ConstraintSettings, GpcController, GpcGains, GpcSettings, OutputConstraint,
+    Variant, WarmUp,
 };
 use ridectl_workspace::{gaussian, rng};
 use std::hint::black_box;
@@ -263,7 +263,7 @@ fn bench(c: &mut Criterion) {
             vec![1, 1, 2, 2, 4, 6, 10, 14, 25, 35],
         ),
     ] {
-        let mut law = coefficient_law(m, hp, blocks);
+        let mut law = ridectl_workspace::coefficient_law(m, hp, blocks, 3);
         let n_prev = hp * 4;
         let preview = vec![0.003; n_prev];
         let mut t = 0usize;
@@ -289,36 +289,6 @@ fn bench(c: &mut Criterion) {
         });
         eprintln!("{name}: {solved} steps solved their QP");
     }
-}
-
-/// A coefficient-form bGPC law on a seeded random stable ARX model with `m` outputs (the
-/// last 4 the coupling outputs), 4 force inputs, 4 road heights, order 8, preview, and the
-/// HMMWV damper's bounds at the wheel (c_off 480 N·s/m, 8 kN controllable).
-fn coefficient_law(m: usize, hp: usize, blocks: Vec<usize>) -> CoefficientGpc {
-    let model = ridectl_workspace::random_model(8, m, 4, 4, 3);
-    let s = GpcSettings::default()
-        .variant(Variant::Preview)
-        .horizons(hp, hp, hp)
-        .q1(Weight::Diagonal(
-            (0..m).map(|o| if o < m - 4 { 1.0 } else { 0.0 }).collect(),
-        ))
-        .r1_scalar(1e-7)
-        .warm_up(WarmUp::ZeroHistory);
-    CoefficientGpc::new(
-        GpcGains::new(&model, &s).unwrap(),
-        CoefficientSettings {
-            coupling: (m - 4..m).collect(),
-            move_blocks: blocks,
-            bounds: Passivity {
-                c_off: 480.0,
-                f_controllable: 8000.0,
-                v_epsilon: 1e-3,
-                mode: PassivityMode::FirstMove,
-            },
-            ..CoefficientSettings::default()
-        },
-    )
-    .unwrap()
 }
 
 /// A bilinear ARX model run as a plant: `y(t)` from its own past plus an additive

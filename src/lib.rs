@@ -337,3 +337,43 @@ pub fn random_model(p: usize, m: usize, rc: usize, rd: usize, seed: u64) -> gpc_
     })
     .expect("fixture coefficients are well formed")
 }
+
+/// A coefficient-form bGPC law on a seeded random stable ARX model with `m` outputs (the
+/// last 4 the coupling outputs), 4 force inputs, 4 road heights, order 8, preview, and the
+/// HMMWV damper's bounds at the wheel (c_off 480 N·s/m, 8 kN controllable): the size and
+/// bounds of the benches and the allocation test.
+///
+/// # Panics
+/// For sizes the design refuses (`m ≤ 4`, `hp` of fewer samples than `blocks`).
+#[must_use]
+pub fn coefficient_law(
+    m: usize,
+    hp: usize,
+    blocks: Vec<usize>,
+    seed: u64,
+) -> gpc_core::control::CoefficientGpc {
+    let model = random_model(8, m, 4, 4, seed);
+    let s = gpc_core::control::GpcSettings::default()
+        .variant(gpc_core::control::Variant::Preview)
+        .horizons(hp, hp, hp)
+        .q1(gpc_core::control::Weight::Diagonal(
+            (0..m).map(|o| if o < m - 4 { 1.0 } else { 0.0 }).collect(),
+        ))
+        .r1_scalar(1e-7)
+        .warm_up(gpc_core::control::WarmUp::ZeroHistory);
+    gpc_core::control::CoefficientGpc::new(
+        gpc_core::control::GpcGains::new(&model, &s).unwrap(),
+        gpc_core::control::CoefficientSettings {
+            coupling: (m - 4..m).collect(),
+            move_blocks: blocks,
+            bounds: gpc_core::control::Passivity {
+                c_off: 480.0,
+                f_controllable: 8000.0,
+                v_epsilon: 1e-3,
+                mode: gpc_core::control::PassivityMode::FirstMove,
+            },
+            ..gpc_core::control::CoefficientSettings::default()
+        },
+    )
+    .unwrap()
+}

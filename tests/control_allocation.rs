@@ -95,33 +95,8 @@ fn runtime_steps_allocate_nothing() {
 
 #[test]
 fn the_coefficient_bgpc_step_allocates_nothing() {
-    use gpc_core::control::{
-        CoefficientGpc, CoefficientSettings, Passivity, PassivityMode, Weight,
-    };
     // 3 body outputs and 4 stroke velocities, preview, blocked moves, the damper's bounds.
-    let (m, hp) = (7, 20);
-    let model = ridectl_workspace::random_model(8, m, 4, 4, 5);
-    let s = GpcSettings::default()
-        .variant(Variant::Preview)
-        .horizons(hp, hp, hp)
-        .q1(Weight::Diagonal(vec![1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0]))
-        .r1_scalar(1e-7)
-        .warm_up(WarmUp::ZeroHistory);
-    let mut law = CoefficientGpc::new(
-        GpcGains::new(&model, &s).unwrap(),
-        CoefficientSettings {
-            coupling: vec![3, 4, 5, 6],
-            move_blocks: vec![1, 1, 2, 4, 12],
-            bounds: Passivity {
-                c_off: 480.0,
-                f_controllable: 8000.0,
-                v_epsilon: 1e-3,
-                mode: PassivityMode::FirstMove,
-            },
-            ..CoefficientSettings::default()
-        },
-    )
-    .unwrap();
+    let mut law = ridectl_workspace::coefficient_law(7, 20, vec![1, 1, 2, 4, 12], 5);
     let d = [0.01, 0.0, -0.01, 0.02];
     let preview = [0.003; 80];
     let y = |k: usize| -> [f64; 7] {

@@ -407,8 +407,17 @@ pub struct DamperModels {
 pub fn fit_damper(e: &Experiment, data: &IdData) -> Result<DamperModels, SimError> {
     Ok(DamperModels {
         with_road: fit_ride_outputs(e, data, true, "bGPC model with the road")?,
-        implicit: fit_ride_outputs(e, data, false, "bGPC model without the road")?,
+        implicit: fit_damper_implicit(e, data)?,
     })
+}
+
+/// [`DamperModels::implicit`] alone (the with-road model is the semi-active ride model when
+/// the experiment identifies that one on the same data).
+///
+/// # Errors
+/// As [`fit_ride`].
+pub fn fit_damper_implicit(e: &Experiment, data: &IdData) -> Result<ArxModel, SimError> {
+    fit_ride_outputs(e, data, false, "bGPC model without the road")
 }
 
 /// The ride outputs' model, with or without the road as measured disturbances.

@@ -241,6 +241,10 @@ fn identify_cached(e: &Experiment, vehicle: &Vehicle) -> Result<Arc<IdentifiedMo
             source,
         })
     }
+    // On the MR vehicle with the semi-active ride law, the ride experiment is bGPC's too
+    // (same channels, samples, seed and road): its data and model are shared, not redone.
+    let ride_is_damper = simulated && semi_active_id(e) && e.ride.semi_active_passivity;
+    let mut shared = None;
     let ride = if needs_ride_model(e) {
         // The same experiment, run for longer (`ride.identification_samples`).
         let ride_data = if simulated {
@@ -252,6 +256,9 @@ fn identify_cached(e: &Experiment, vehicle: &Vehicle) -> Result<Arc<IdentifiedMo
         if simulated {
             let h = experiment(e.ride.identification_samples, next)?;
             held_out.insert("ride".to_owned(), score(&model, &h.u, &h.y_ride, &h.d)?);
+            if ride_is_damper {
+                shared = Some((ride_data, h, model.clone()));
+            }
         }
         Some(model)
     } else {
@@ -273,23 +280,32 @@ fn identify_cached(e: &Experiment, vehicle: &Vehicle) -> Result<Arc<IdentifiedMo
     }
     if needs_damper_model(e) {
         // On the MR vehicle whatever `actuator.kind` says: bGPC always drives the damper.
-        let samples = e.ride.identification_samples;
-        let dt = e.vehicle.control_period_s;
-        let needed = id.speed_kmh / 3.6 * dt * samples as f64 + vehicle.wheelbase_m();
-        let road = roads::build(e, &id.road, needed)?;
-        let sim = |seed| {
-            identification::simulate_semi_active_with(
-                e,
-                vehicle,
-                &vehicle.damper_sensors,
-                &road,
-                samples,
-                seed,
-            )
+        let (d, h) = match shared {
+            Some((data, h, with_road)) => (
+                identification::DamperModels {
+                    with_road,
+                    implicit: identification::fit_damper_implicit(e, &data)?,
+                },
+                h,
+            ),
+            None => {
+                let samples = e.ride.identification_samples;
+                let dt = e.vehicle.control_period_s;
+                let needed = id.speed_kmh / 3.6 * dt * samples as f64 + vehicle.wheelbase_m();
+                let road = roads::build(e, &id.road, needed)?;
+                let sim = |seed| {
+                    identification::simulate_semi_active_with(
+                        e,
+                        vehicle,
+                        &vehicle.damper_sensors,
+                        &road,
+                        samples,
+                        seed,
+                    )
+                };
+                (identification::fit_damper(e, &sim(id.seed)?)?, sim(next)?)
+            }
         };
-        let data = sim(id.seed)?;
-        let d = identification::fit_damper(e, &data)?;
-        let h = sim(next)?;
         let none = faer::Mat::<f64>::zeros(h.u.nrows(), 0);
         held_out.insert(
             "bgpc".to_owned(),

@@ -242,7 +242,6 @@ impl CoefficientGpc {
         starts.push(s);
         let n_f = hp * rc;
         let nc = blocks.len() * rc;
-        let rows = hp * m;
         let rd = gains.n_disturbances;
         let hd = gains.preview();
         let free = free_response_matrix(&gains);
@@ -254,7 +253,6 @@ impl CoefficientGpc {
         };
         let w_free_c = c_rows(&free);
         let t_c = c_rows(&gains.prediction.t);
-        let _ = rows;
         Ok(Self {
             hist: History::new(p, m, rc, rd, hd),
             u_last: vec![0.0; rc],
