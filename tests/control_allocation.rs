@@ -1,5 +1,5 @@
-//! `step` of the runtime controllers allocates nothing: a counting global allocator
-//! watches a run of steps after the first one.
+//! `step` of the runtime controllers allocates nothing: `allocation_counter` (a counting
+//! global allocator) watches a run of steps after the first one.
 //!
 //! Only the stepping thread's allocations are counted: the test harness's own thread
 //! allocates now and then (seen under load: 4 allocations, none of them the controllers'),
@@ -9,42 +9,6 @@ use gpc_core::ArxModel;
 use gpc_core::control::{
     BilinearGpc, BilinearSettings, GpcController, GpcGains, GpcSettings, Variant, WarmUp,
 };
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-thread_local! {
-    /// Whether this thread's allocations are counted (constant-initialised, so reading it
-    /// inside the allocator allocates nothing).
-    static WATCHED: Cell<bool> = const { Cell::new(false) };
-}
-
-fn count() {
-    if WATCHED.with(Cell::get) {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-    }
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count();
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        count();
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
 /// The report's sizes: m = 3, r_c = 4, r_d = 4, p = 8.
 fn report_model(bilinear: bool) -> ArxModel {
     ridectl_workspace::report_size_model(bilinear)
@@ -75,21 +39,21 @@ fn runtime_steps_allocate_nothing() {
     // First steps may size lazily-initialised internals (none expected, but not asserted).
     gpc.step(&y, &d, &preview).unwrap();
     bgpc.step(&y).unwrap();
-    WATCHED.with(|w| w.set(true));
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
-    for k in 0..200 {
-        let s = (k as f64 * 0.1).sin();
-        let yk = [y[0] * s, y[1] * s, y[2] * s];
-        std::hint::black_box(gpc.step(&yk, &d, &preview).unwrap());
-        std::hint::black_box(bgpc.step(&yk).unwrap());
-    }
-    let after = ALLOCATIONS.load(Ordering::SeqCst);
-    WATCHED.with(|w| w.set(false));
+    // The counter counts (else the assertion below could not fail).
+    let one = allocation_counter::measure(|| drop(std::hint::black_box(vec![1_u8])));
+    assert_eq!(one.count_total, 1);
+    let counted = allocation_counter::measure(|| {
+        for k in 0..200 {
+            let s = (k as f64 * 0.1).sin();
+            let yk = [y[0] * s, y[1] * s, y[2] * s];
+            std::hint::black_box(gpc.step(&yk, &d, &preview).unwrap());
+            std::hint::black_box(bgpc.step(&yk).unwrap());
+        }
+    });
     assert_eq!(
-        after - before,
-        0,
+        counted.count_total, 0,
         "{} allocations in 200 steps",
-        after - before
+        counted.count_total
     );
 }
 
@@ -112,17 +76,14 @@ fn the_coefficient_bgpc_step_allocates_nothing() {
         ]
     };
     law.step(&y(0), &d, &preview).unwrap();
-    WATCHED.with(|w| w.set(true));
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
-    for k in 1..200 {
-        std::hint::black_box(law.step(&y(k), &d, &preview).unwrap());
-    }
-    let after = ALLOCATIONS.load(Ordering::SeqCst);
-    WATCHED.with(|w| w.set(false));
+    let counted = allocation_counter::measure(|| {
+        for k in 1..200 {
+            std::hint::black_box(law.step(&y(k), &d, &preview).unwrap());
+        }
+    });
     assert_eq!(
-        after - before,
-        0,
+        counted.count_total, 0,
         "{} allocations in 199 steps",
-        after - before
+        counted.count_total
     );
 }

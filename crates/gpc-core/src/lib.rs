@@ -3,37 +3,19 @@
 //!
 //! Everything is in SI units as given by the caller; the library never rescales what it
 //! returns. Samples are rows, channels are columns.
+//!
+//! All `unsafe` code is in [`kernels`] (the hand-written SIMD kernels), with a `SAFETY:`
+//! comment on every block; the rest of the crate cannot hold any (`deny(unsafe_code)`).
 
-/// Defines `fn $name(args)` that runs `$body(args)` (an `#[inline(always)]` function
-/// returning nothing) compiled for AVX-512 where the processor has it, and as built
-/// elsewhere: the plain loops of `$body` then vectorise 8 wide without a hand-written
-/// kernel.
-macro_rules! with_avx512 {
-    ($(#[$meta:meta])* $vis:vis fn $name:ident($($arg:ident: $ty:ty),* $(,)?) => $body:ident) => {
-        $(#[$meta])*
-        $vis fn $name($($arg: $ty),*) {
-            #[cfg(target_arch = "x86_64")]
-            if $crate::avx512::available() {
-                #[target_feature(enable = "avx512f")]
-                unsafe fn fast($($arg: $ty),*) {
-                    $body($($arg),*)
-                }
-                // SAFETY: the processor has AVX-512F.
-                return unsafe { fast($($arg),*) };
-            }
-            $body($($arg),*)
-        }
-    };
-}
+#![deny(unsafe_code)]
 
-#[cfg(target_arch = "x86_64")]
-mod avx512;
 pub mod control;
 mod error;
 pub mod ident;
+#[allow(unsafe_code)]
+pub mod kernels;
 mod linalg;
 mod model;
-mod spd;
 
 pub use error::{Channel, ControlError, DataArray, IdentificationError};
 pub use ident::{ArxAccumulator, ArxSpec, Experiment, LstsqMethod, SolverUsed, identify};

@@ -221,23 +221,11 @@ impl FullCar {
     /// the next one's start, the same number. The RK4 formula is `rk4_step_between`'s,
     /// written out because LLVM does not inline a closure over `deriv` into its four call
     /// sites there (not inlined, the step measured ~25 % slower).
+    ///
+    /// The body is compiled a second time with AVX (`crate::kernels`): the four corners'
+    /// force laws and the state updates then run four lanes wide, with the same bits.
     fn step_passive(&mut self, road: &dyn WheelRoad, u: &[f64; 4]) -> Result<(), StepError> {
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx") {
-            // SAFETY: the processor has AVX, checked just above.
-            return unsafe { self.step_passive_avx(road, u) };
-        }
-        self.step_passive_body(road, u)
-    }
-
-    /// [`Self::step_passive_body`] compiled with AVX: the four corners' force laws and the
-    /// state updates run four lanes wide instead of SSE2's two. Without fused
-    /// multiply-adds (Rust never contracts `a * b + c`) every operation rounds as in the
-    /// SSE2 build, so both give the same bits.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx")]
-    fn step_passive_avx(&mut self, road: &dyn WheelRoad, u: &[f64; 4]) -> Result<(), StepError> {
-        self.step_passive_body(road, u)
+        crate::kernels::multiversioned(PassiveStep { car: self, road, u })
     }
 
     #[inline(always)]
@@ -527,6 +515,21 @@ pub(crate) fn linearize_with(
         d,
         n_corners: nc,
     })
+}
+
+/// [`FullCar::step_passive`]'s arguments, for the AVX build of its body.
+struct PassiveStep<'a> {
+    car: &'a mut FullCar,
+    road: &'a dyn WheelRoad,
+    u: &'a [f64; 4],
+}
+
+impl crate::kernels::Multiversioned for PassiveStep<'_> {
+    type Output = Result<(), StepError>;
+    #[inline(always)]
+    fn run(self) -> Self::Output {
+        self.car.step_passive_body(self.road, self.u)
+    }
 }
 
 #[cfg(test)]

@@ -19,12 +19,18 @@
 //! }
 //! assert!((car.time_s() - 0.1).abs() < 1e-12);
 //! ```
+//!
+//! All `unsafe` code is in `kernels` (one multiversioned step, with its switch).
+
+#![deny(unsafe_code)]
 
 pub mod corner;
 pub mod error;
 pub mod force_element;
 pub mod full_car;
 pub mod integrate;
+#[allow(unsafe_code)]
+pub mod kernels;
 pub mod linear;
 pub mod params;
 pub mod plant;

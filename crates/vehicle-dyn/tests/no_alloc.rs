@@ -1,35 +1,11 @@
-//! `step` allocates nothing (counted with a global allocator, on the stepping thread only:
-//! the test harness's own thread allocates now and then, which made a process-wide count
-//! fail spuriously under load).
+//! `step` allocates nothing (counted by `allocation_counter`'s global allocator, on the
+//! stepping thread only: the test harness's own thread allocates now and then, which made
+//! a process-wide count fail spuriously under load).
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use vehicle_dyn::road::{WheelInputs, perryman3_surrogate};
 use vehicle_dyn::{
     ElementState, ForceElement, FullCar, FullCarParams, Integrator, Plant, QuarterCar, SensorModel,
 };
-
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-thread_local! {
-    /// Whether this thread's allocations are counted (constant-initialised, so reading it
-    /// inside the allocator allocates nothing).
-    static WATCHED: Cell<bool> = const { Cell::new(false) };
-}
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        if WATCHED.with(Cell::get) {
-            ALLOCS.fetch_add(1, Ordering::SeqCst);
-        }
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-}
-#[global_allocator]
-static A: Counting = Counting;
 
 struct Lag(f64);
 impl ForceElement for Lag {
@@ -56,16 +32,30 @@ fn step_and_measure_do_not_allocate() {
     let mut e0 = Lag(0.0);
     let mut e1 = Lag(0.0);
     let mut d = [[0.0; 4]; 8];
-    WATCHED.with(|w| w.set(true));
-    let before = ALLOCS.load(Ordering::SeqCst);
-    for k in 0..500 {
-        car.step(&road, &[100.0; 4], &mut [Some(&mut e0), None, None, None])
-            .unwrap();
-        qc.step(&road, &[100.0], &mut [Some(&mut e1)]).unwrap();
-        sensors.measure(&car, &mut y).unwrap();
-        road.preview(k as f64 * 0.01, 0.01, &mut d);
-    }
-    let after = ALLOCS.load(Ordering::SeqCst);
-    WATCHED.with(|w| w.set(false));
-    assert_eq!(after - before, 0, "allocations during stepping");
+    // The counter counts (else the assertion below could not fail).
+    let one = allocation_counter::measure(|| drop(std::hint::black_box(vec![1_u8])));
+    assert_eq!(one.count_total, 1);
+    let counted = allocation_counter::measure(|| {
+        for k in 0..500 {
+            car.step(&road, &[100.0; 4], &mut [Some(&mut e0), None, None, None])
+                .unwrap();
+            qc.step(&road, &[100.0], &mut [Some(&mut e1)]).unwrap();
+            sensors.measure(&car, &mut y).unwrap();
+            road.preview(k as f64 * 0.01, 0.01, &mut d);
+        }
+    });
+    assert_eq!(counted.count_total, 0, "allocations during stepping");
+}
+
+/// The kernel switch (gpc-core's variable): set, the plain build of the passive step runs.
+#[test]
+fn the_switch_decides_the_passive_build() {
+    let forced = std::env::var_os(vehicle_dyn::kernels::PORTABLE_ENV)
+        .is_some_and(|v| !v.is_empty() && v != "0")
+        || cfg!(feature = "portable");
+    #[cfg(target_arch = "x86_64")]
+    let has = std::arch::is_x86_feature_detected!("avx");
+    #[cfg(not(target_arch = "x86_64"))]
+    let has = false;
+    assert_eq!(vehicle_dyn::kernels::avx(), has && !forced);
 }

@@ -2,8 +2,6 @@
 //! (`gpc.md` §2, README decisions 1 and 4).
 
 pub(crate) mod data;
-mod gram;
-mod residual;
 mod scratch;
 pub(crate) mod solve;
 pub(crate) mod spec;

@@ -2,15 +2,15 @@
 //! complete orthogonal decomposition for rank-deficient data.
 
 use super::data::Prepared;
-use super::gram;
-use super::residual::{gradient as window_gradient, residual as window_residual};
 use super::scratch;
 use super::spec::{ArxSpec, Layout, LstsqMethod, SolverUsed};
 use crate::error::{Channel, IdentificationError};
+use crate::kernels::gram;
+use crate::kernels::residual::{gradient as window_gradient, residual as window_residual};
+use crate::kernels::spd;
 use crate::linalg::{
     Summand, frobenius, interleaved_sums, inv_norm1_estimate, norm1, triangular_condition_ice,
 };
-use crate::spd;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::householder::{
     apply_block_householder_sequence_transpose_on_the_left_in_place_scratch,

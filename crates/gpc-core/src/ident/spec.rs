@@ -340,7 +340,7 @@ impl Layout {
     /// Extended index of every regressor in the Gram path's order, ascending.
     ///
     /// In that order the regressor Gram's lower triangle lies in the extended Gram's lower
-    /// block triangle, the part [`super::gram::accumulate`] writes, and the targets
+    /// block triangle, the part [`crate::kernels::gram::accumulate`] writes, and the targets
     /// (`y(k)`, the newest block) come after every regressor. With the default spec
     /// (`β₀`, `γ₀`, no bilinear terms) the regressors are exactly the extended indices
     /// `0..n_V` and the targets `n_V..n_ext`: the extended Gram's first `n_V` columns are

@@ -1,18 +1,12 @@
 //! AVX-512 building blocks shared by the hand-written kernels (`spd`, the identification's
 //! data preparation, Gram, residual and gradient): lane masks for row tails, lane
-//! broadcasts, a transposing horizontal sum and an 8 × 8 transpose. Every function requires AVX-512F; callers check it at run time.
+//! broadcasts, a transposing horizontal sum and an 8 × 8 transpose. Every function requires AVX-512F;
+//! callers check [`super::avx512`] first.
 
 use std::arch::x86_64::{
     __m512d, __mmask8, _mm512_add_pd, _mm512_permutexvar_pd, _mm512_set1_epi64,
     _mm512_shuffle_f64x2, _mm512_unpackhi_pd, _mm512_unpacklo_pd,
 };
-
-/// Whether the processor runs AVX-512F (the standard library caches the CPUID query, so
-/// this is one atomic load).
-#[inline]
-pub(crate) fn available() -> bool {
-    std::arch::is_x86_feature_detected!("avx512f")
-}
 
 /// Lanes of an AVX-512 register of `f64`.
 pub(crate) const NB: usize = 8;

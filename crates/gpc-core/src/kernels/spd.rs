@@ -79,7 +79,7 @@ pub(crate) fn cholesky_in_place_shifted(
         a[(i, i)] += shift;
     }
     #[cfg(target_arch = "x86_64")]
-    if crate::avx512::available() && n > 0 {
+    if super::avx512() && n > 0 {
         let ld = a.col_stride() as usize;
         // SAFETY: the processor has AVX-512F (checked at run time); `a` is rows × n with
         // unit row stride and column stride `ld` (checked above).
@@ -117,7 +117,7 @@ fn solve(l: MatRef<'_, f64>, b: &mut [f64], forward: bool) {
         "cholesky_solve: right-hand side is not n × k"
     );
     #[cfg(target_arch = "x86_64")]
-    if crate::avx512::available() {
+    if super::avx512() {
         let (lp, ld) = (l.as_ptr(), l.col_stride() as usize);
         // SAFETY: AVX-512F is present (checked at run time); the shapes were checked above.
         unsafe {
@@ -179,7 +179,7 @@ mod x86 {
     //! stores, which touch no memory in their masked-off lanes.
 
     use super::NotPositiveDefinite;
-    use crate::avx512::{NB, lane, mask, sum_lanes};
+    use crate::kernels::avx512_blocks::{NB, lane, mask, sum_lanes};
 
     /// `f::<W>(args)` for the block width `W = min(rows, 8)`, a constant.
     macro_rules! by_width {
@@ -253,7 +253,7 @@ mod x86 {
         // remaining rows three chunks at a time. Each pass has a constant number of
         // chunks, so that its accumulators are indexed statically and stay in registers
         // (with a run-time count they went through the stack, a sixth of the kernel).
-        // SAFETY (all calls): the caller's bounds; rows k0.. exist.
+        // SAFETY: (all calls) the caller's bounds; rows k0.. exist.
         let inv = unsafe {
             match (rows - k0).div_ceil(NB) {
                 1 => diagonal_pass::<Q, 1>(p, dims, k0)?,
@@ -264,6 +264,7 @@ mod x86 {
         let mut i = k0 + ROW_CHUNKS * NB;
         while i < rows {
             let chunks = (rows - i).div_ceil(NB).min(ROW_CHUNKS);
+            // SAFETY: rows i .. i + 8·chunks (masked to `rows`) of columns k0 .. k0 + Q < n: the caller's bounds.
             unsafe {
                 match chunks {
                     3 => below_pass::<Q, 3>(p, dims, k0, i, &inv),
@@ -286,12 +287,14 @@ mod x86 {
         k0: usize,
     ) -> Result<[f64; NB], NotPositiveDefinite> {
         let Dims { ld, rows } = dims;
-        // SAFETY (all pointer arithmetic below): every index is i + j·ld with i < rows
+        // SAFETY: (all pointer arithmetic below) every index is i + j·ld with i < rows
         // and j < n; vector accesses start at such an index and are masked to i < rows.
         let at = |i: usize, j: usize| unsafe { p.add(i + j * ld) };
         // (The entries above the diagonal the update also computes are never read. Lanes
         // below the block in its chunk, a last narrow block, are factored along: the
         // in-register elimination applies `L₁₁⁻ᵀ` to them too.)
+        // SAFETY: rows k0 .. k0 + 8R (masked to `rows`) of columns k0 .. k0 + Q: the
+        // caller's bounds.
         let mut acc = unsafe { updated::<Q, R>(p, dims, k0, k0) };
         // The diagonal block, factored in registers column by column (right-looking) on
         // unscaled columns `u_c = √d_c · L[:, c]`: each later column takes its update
@@ -324,9 +327,11 @@ mod x86 {
             col[c] = _mm512_mask_blend_pd(1 << c, scaled, _mm512_set1_pd(s));
         }
         for q in 0..Q {
+            // SAFETY: column k0 + q < n, rows k0 .. (masked to `rows`).
             unsafe { _mm512_mask_storeu_pd(at(k0, k0 + q), mask(rows - k0), col[q]) };
         }
         for (r, x) in acc.iter_mut().enumerate().skip(1) {
+            // SAFETY: rows k0 + 8r (masked to `rows`) of the block's columns: the caller's bounds.
             unsafe { solve_chunk(p, dims, k0, k0 + r * NB, x, &inv) };
         }
         Ok(inv)
@@ -346,6 +351,7 @@ mod x86 {
         // SAFETY: the caller's bounds, as for `updated` and `solve_chunk`.
         let mut acc = unsafe { updated::<Q, R>(p, dims, k0, i) };
         for (r, x) in acc.iter_mut().enumerate() {
+            // SAFETY: rows i + 8r (masked to `rows`) of the block's columns: the caller's bounds.
             unsafe { solve_chunk(p, dims, k0, i + r * NB, x, inv) };
         }
     }
@@ -369,11 +375,13 @@ mod x86 {
         for c in 0..Q {
             let mut v = x[c];
             for c2 in 0..c {
+                // SAFETY: entry (k0 + c, k0 + c2) of the factored diagonal block, inside the matrix.
                 let l = _mm512_set1_pd(unsafe { *at(k0 + c, k0 + c2) });
                 v = _mm512_fnmadd_pd(x[c2], l, v);
             }
             v = _mm512_mul_pd(v, _mm512_set1_pd(inv[c]));
             x[c] = v;
+            // SAFETY: rows `row ..` of column k0 + c < n, masked to `rows`.
             unsafe { _mm512_mask_storeu_pd(at(row, k0 + c), m, v) };
         }
     }
@@ -443,27 +451,32 @@ mod x86 {
     ) {
         let k = b.len() / n;
         let bp = b.as_mut_ptr();
-        // SAFETY (all pointer arithmetic below): indices i + j·ld (factor) or i + j·n
+        // SAFETY: (all pointer arithmetic below) indices i + j·ld (factor) or i + j·n
         // (right-hand sides) with i < n and j < n or j < k; vector tails are masked.
         let lat = |i: usize, j: usize| unsafe { lp.add(i + j * ld) };
+        // SAFETY: `b` is n × k column-major; every index i + r·n has i < n and r < k.
         let bat = |i: usize, r: usize| unsafe { bp.add(i + r * n) };
         let mb = mask(KB);
         // The diagonal block by columns, all 8 rows in one register: lane c is final once
         // the columns before it are subtracted, so the chain per column is one lane
         // broadcast and one FMA. The columns are pre-scaled by 1/L_cc, and the solution
         // is the final register times those reciprocals.
+        // SAFETY: the diagonal entries k0 .. k0 + KB ≤ n of the factor.
         let inv = unsafe { diagonal_reciprocals(lp, ld, k0, KB) };
         let mut cols = [_mm512_setzero_pd(); KB];
         for c in 0..KB {
             let below = mb & !mask(c + 1);
+            // SAFETY: column k0 + c < n of the factor, rows k0 .. masked to n.
             let col = unsafe { _mm512_maskz_loadu_pd(below, lat(k0, k0 + c)) };
             cols[c] = _mm512_mul_pd(col, lane(inv, c));
         }
         for r in 0..k {
+            // SAFETY: rows k0 .. (masked to n) of right-hand side r < k.
             let mut v = unsafe { _mm512_maskz_loadu_pd(mb, bat(k0, r)) };
             for c in 0..KB {
                 v = _mm512_fnmadd_pd(cols[c], lane(v, c), v);
             }
+            // SAFETY: rows k0 .. (masked to n) of right-hand side r < k.
             unsafe { _mm512_mask_storeu_pd(bat(k0, r), mb, _mm512_mul_pd(v, inv)) };
         }
         // The rows below: a rank-KB update (KB < 8 only for the last block, which has
@@ -473,14 +486,18 @@ mod x86 {
             let m = mask(n - i);
             let mut x = [_mm512_setzero_pd(); KB];
             for c in 0..KB {
+                // SAFETY: rows i .. (masked to n) of column k0 + c < n.
                 x[c] = unsafe { _mm512_maskz_loadu_pd(m, lat(i, k0 + c)) };
             }
             for r in 0..k {
+                // SAFETY: rows i .. (masked to n) of right-hand side r < k.
                 let mut acc = unsafe { _mm512_maskz_loadu_pd(m, bat(i, r)) };
                 for c in 0..KB {
+                    // SAFETY: entry k0 + c < n of right-hand side r < k.
                     let y = _mm512_set1_pd(unsafe { *bat(k0 + c, r) });
                     acc = _mm512_fnmadd_pd(x[c], y, acc);
                 }
+                // SAFETY: rows i .. (masked to n) of right-hand side r < k.
                 unsafe { _mm512_mask_storeu_pd(bat(i, r), m, acc) };
             }
             i += NB;
@@ -518,24 +535,29 @@ mod x86 {
         let bp = b.as_mut_ptr();
         // SAFETY: as in `solve_lower`.
         let lat = |i: usize, j: usize| unsafe { lp.add(i + j * ld) };
+        // SAFETY: `b` is n × k column-major; every index i + r·n has i < n and r < k.
         let bat = |i: usize, r: usize| unsafe { bp.add(i + r * n) };
         let mb = mask(KB);
         let s0 = k0 + KB;
         // The diagonal block of Lᵀ by columns from the last: column c of Lᵀ is row c of L
         // (strided, gathered once per block), pre-scaled as in `solve_lower`.
+        // SAFETY: the diagonal entries k0 .. k0 + KB ≤ n of the factor.
         let inv = unsafe { diagonal_reciprocals(lp, ld, k0, KB) };
         let mut rows = [[0.0; NB]; NB];
         for c in 1..KB {
             for c2 in 0..c {
+                // SAFETY: entry (k0 + c, k0 + c2) of the factor's diagonal block.
                 rows[c][c2] = unsafe { *lat(k0 + c, k0 + c2) };
             }
         }
         let mut cols = [_mm512_setzero_pd(); KB];
         for c in 1..KB {
+            // SAFETY: the first c < 8 entries of the 8-entry row buffer.
             let row = unsafe { _mm512_maskz_loadu_pd(mask(c), rows[c].as_ptr()) };
             cols[c] = _mm512_mul_pd(row, lane(inv, c));
         }
         for r in 0..k {
+            // SAFETY: rows k0 .. (masked to n) of right-hand side r < k.
             let mut v = unsafe { _mm512_maskz_loadu_pd(mb, bat(k0, r)) };
             if s0 < n {
                 // From the last chunk back to the one just solved, so that only the last
@@ -544,8 +566,10 @@ mod x86 {
                 let mut i = s0 + (n - 1 - s0) / NB * NB;
                 loop {
                     let m = mask(n - i);
+                    // SAFETY: rows i .. (masked to n) of right-hand side r < k.
                     let x = unsafe { _mm512_maskz_loadu_pd(m, bat(i, r)) };
                     for c in 0..KB {
+                        // SAFETY: rows i .. (masked to n) of column k0 + c < n of the factor.
                         let lv = unsafe { _mm512_maskz_loadu_pd(m, lat(i, k0 + c)) };
                         acc[c] = _mm512_fmadd_pd(lv, x, acc[c]);
                     }
@@ -559,6 +583,7 @@ mod x86 {
             for c in (1..KB).rev() {
                 v = _mm512_fnmadd_pd(cols[c], lane(v, c), v);
             }
+            // SAFETY: rows k0 .. (masked to n) of right-hand side r < k.
             unsafe { _mm512_mask_storeu_pd(bat(k0, r), mb, _mm512_mul_pd(v, inv)) };
         }
     }
@@ -572,6 +597,7 @@ mod x86 {
             // SAFETY: k0 + c < n, so the diagonal entry is inside the n × n factor.
             d[c] = unsafe { *lp.add((k0 + c) * (ld + 1)) };
         }
+        // SAFETY: `d` is an 8-entry array.
         let d = unsafe { _mm512_loadu_pd(d.as_ptr()) };
         _mm512_maskz_div_pd(mask(kb), _mm512_set1_pd(1.0), d)
     }

@@ -41,7 +41,7 @@ pub(crate) fn residual(
     assert!(theta.len() == n_ext * m && out.len() == windows * m);
     assert_windows_inside(z, nc, n_ext, windows);
     #[cfg(target_arch = "x86_64")]
-    if crate::avx512::available() {
+    if super::avx512() {
         // SAFETY: the processor has AVX-512F, and the bounds were asserted above.
         unsafe { x86::residual(z, nc, n_ext, theta, m, out) };
         return;
@@ -189,7 +189,7 @@ pub(crate) fn gradient(z: &[f64], nc: usize, n_ext: usize, r: &[f64], m: usize, 
     assert!(out.len() == n_ext * m && r.len() == windows * m);
     assert_windows_inside(z, nc, n_ext, windows);
     #[cfg(target_arch = "x86_64")]
-    if crate::avx512::available() {
+    if super::avx512() {
         // SAFETY: the processor has AVX-512F, and the bounds were asserted above.
         unsafe { x86::gradient(z, nc, n_ext, r, m, out) };
         return;
@@ -223,7 +223,7 @@ mod x86 {
     //! one transposing add tree. pulp's AVX-512 level cannot be enabled (it makes faer
     //! allocate in the controllers' `step`), so these are written with `std::arch`.
 
-    use crate::avx512::{NB, mask, sum_lanes};
+    use crate::kernels::avx512_blocks::{NB, mask, sum_lanes};
     use std::arch::x86_64::{
         __m512d, _mm512_fmadd_pd, _mm512_mask_storeu_pd, _mm512_maskz_loadu_pd, _mm512_set1_pd,
         _mm512_setzero_pd, _mm512_storeu_pd,
@@ -278,7 +278,7 @@ mod x86 {
         let windows = out.len() / m;
         let full = n_ext / NB;
         let mt = mask(n_ext - full * NB);
-        // SAFETY (pointer arithmetic): coefficient chunks end at or before (a0 + A)·n_ext
+        // SAFETY: (pointer arithmetic) coefficient chunks end at or before (a0 + A)·n_ext
         // (the tail chunk masked); window w's row starts at (k + w)·n_c with k + w <
         // windows, and its chunks end at or before that plus n_ext (tail masked), which
         // the caller checked is inside `z`.
@@ -288,13 +288,16 @@ mod x86 {
             let live = (windows - k).min(W);
             // A short last block repeats its last window; the repeats are not stored.
             let rows: [*const f64; W] =
+                // SAFETY: row starts (k + w)·n_c with k + w < windows, inside `z` (checked by the caller).
                 std::array::from_fn(|w| unsafe { z.as_ptr().add((k + w.min(live - 1)) * nc) });
             let mut acc = [[_mm512_setzero_pd(); A]; W];
             for j in 0..full {
+                // SAFETY: coefficient chunk j < n_ext / 8 of output a0 + a < m, inside `theta`.
                 let t: [__m512d; A] = std::array::from_fn(|a| unsafe {
                     _mm512_maskz_loadu_pd(0xff, cols.add(a * n_ext + j * NB))
                 });
                 for w in 0..W {
+                    // SAFETY: chunk j < n_ext / 8 of a window's regressor, inside `z`.
                     let x = unsafe { _mm512_maskz_loadu_pd(0xff, rows[w].add(j * NB)) };
                     for a in 0..A {
                         acc[w][a] = _mm512_fmadd_pd(x, t[a], acc[w][a]);
@@ -302,10 +305,12 @@ mod x86 {
                 }
             }
             if mt != 0 {
+                // SAFETY: the coefficients' tail chunk, lanes past n_ext masked by `mt`.
                 let t: [__m512d; A] = std::array::from_fn(|a| unsafe {
                     _mm512_maskz_loadu_pd(mt, cols.add(a * n_ext + full * NB))
                 });
                 for w in 0..W {
+                    // SAFETY: the regressor's tail chunk, lanes past n_ext masked by `mt`.
                     let x = unsafe { _mm512_maskz_loadu_pd(mt, rows[w].add(full * NB)) };
                     for a in 0..A {
                         acc[w][a] = _mm512_fmadd_pd(x, t[a], acc[w][a]);
@@ -330,6 +335,7 @@ mod x86 {
                 let mut sums = [0.0; FLAT];
                 for h in 0..(W * A).div_ceil(NB) {
                     let v = sum_lanes(std::array::from_fn(|i| flat[h * NB + i]));
+                    // SAFETY: `sums` holds FLAT ≥ 8·⌈W·A / 8⌉ entries, so chunk h fits.
                     unsafe { _mm512_storeu_pd(sums.as_mut_ptr().add(h * NB), v) };
                 }
                 for w in 0..live {
@@ -430,7 +436,7 @@ mod x86 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ident::gram::xt_view;
+    use crate::kernels::gram::xt_view;
     use faer::linalg::matmul::matmul;
     use faer::{Accum, Mat, MatRef, Par};
 

@@ -21,23 +21,47 @@ pub(crate) fn xt_view(z_segment: &[f64], nc: usize, p: usize) -> MatRef<'_, f64>
     MatRef::from_column_major_slice_with_stride(z_segment, nc * (p + 1), windows, nc)
 }
 
-with_avx512! {
-    /// Writes one piece's Gram matrix into `gram` (`n_ext × n_ext` column-major) and adds its
-    /// window sums `Σ_k x(k)` to `sums`.
-    ///
-    /// Only the entries on or below the block diagonal are written (block of the row ≥ block of
-    /// the column); the others keep whatever `gram` held. That is every entry the Gram path
-    /// reads: in its regressor order (ascending extended index) the lower triangle of the
-    /// regressor Gram, all that the Cholesky factorisation reads, comes from this part, and so
-    /// do the targets' cross products, the newest block's rows. Filling the rest by symmetry
-    /// cost a strided pass of ~4 µs at the report size.
-    pub(crate) fn accumulate(
-        z_segment: &[f64],
-        nc: usize,
-        p: usize,
-        gram: &mut [f64],
-        sums: &mut [f64],
-    ) => accumulate_body
+/// Writes one piece's Gram matrix into `gram` (`n_ext × n_ext` column-major) and adds its
+/// window sums `Σ_k x(k)` to `sums`.
+///
+/// Only the entries on or below the block diagonal are written (block of the row ≥ block of
+/// the column); the others keep whatever `gram` held. That is every entry the Gram path
+/// reads: in its regressor order (ascending extended index) the lower triangle of the
+/// regressor Gram, all that the Cholesky factorisation reads, comes from this part, and so
+/// do the targets' cross products, the newest block's rows. Filling the rest by symmetry
+/// cost a strided pass of ~4 µs at the report size.
+pub(crate) fn accumulate(
+    z_segment: &[f64],
+    nc: usize,
+    p: usize,
+    gram: &mut [f64],
+    sums: &mut [f64],
+) {
+    super::multiversioned(Accumulate {
+        z_segment,
+        nc,
+        p,
+        gram,
+        sums,
+    });
+}
+
+/// [`accumulate`]'s arguments: its body is plain Rust, compiled a second time for
+/// AVX-512, where its loops vectorise 8 wide.
+struct Accumulate<'a> {
+    z_segment: &'a [f64],
+    nc: usize,
+    p: usize,
+    gram: &'a mut [f64],
+    sums: &'a mut [f64],
+}
+
+impl super::Multiversioned for Accumulate<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run(self) {
+        accumulate_body(self.z_segment, self.nc, self.p, self.gram, self.sums);
+    }
 }
 
 #[inline(always)]
@@ -117,7 +141,7 @@ fn accumulate_body(z_segment: &[f64], nc: usize, p: usize, gram: &mut [f64], sum
 fn newest_row_from_columns(gram: &mut [f64], n_ext: usize, nc: usize) {
     assert!(gram.len() >= n_ext * n_ext && nc <= n_ext);
     #[cfg(target_arch = "x86_64")]
-    if crate::avx512::available() {
+    if super::avx512() {
         // SAFETY: AVX-512F is present; the Gram is n_ext × n_ext (checked above).
         unsafe { x86::newest_row_from_columns(gram.as_mut_ptr(), n_ext, nc) };
         return;
@@ -152,7 +176,7 @@ pub(crate) fn newest_block_column(
     let windows = z_segment.len() / nc - p;
     assert!(base.nrows() == n_ext && base.ncols() == nc && base.row_stride() == 1);
     #[cfg(target_arch = "x86_64")]
-    if crate::avx512::available() {
+    if super::avx512() {
         let ld = base.col_stride() as usize;
         let out = base.rb_mut().as_ptr_mut();
         // SAFETY: AVX-512F is present; `out` is an n_ext × n_c column-major matrix with
@@ -181,7 +205,7 @@ fn newest_block_column_portable(z_segment: &[f64], nc: usize, p: usize, base: Ma
 mod x86 {
     //! The AVX-512 kernel of [`super::newest_block_column`].
 
-    use crate::avx512::{NB, mask, transpose};
+    use crate::kernels::avx512_blocks::{NB, mask, transpose};
     use std::arch::x86_64::{
         __m512d, _mm512_fmadd_pd, _mm512_mask_storeu_pd, _mm512_maskz_loadu_pd, _mm512_set1_pd,
         _mm512_setzero_pd,
@@ -290,10 +314,12 @@ mod x86 {
             // SAFETY: window k's regressor z[k·n_c .. k·n_c + n_ext] is inside the segment
             // (windows + p samples of n_c); lanes at or past n_ext are masked off.
             let row = unsafe { zp.add(k * nc) };
+            // SAFETY: the regressor's chunks r0 + r of window k: inside the segment, lanes past n_ext masked.
             let x: [_; R] = std::array::from_fn(|r| unsafe {
                 _mm512_maskz_loadu_pd(masks[r], row.add((r0 + r) * NB))
             });
             for c in 0..C {
+                // SAFETY: entry last + c0 + c < n_ext of window k's regressor, inside the segment.
                 let y = _mm512_set1_pd(unsafe { *row.add(last + c0 + c) });
                 for r in 0..R {
                     acc[r][c] = _mm512_fmadd_pd(x[r], y, acc[r][c]);
