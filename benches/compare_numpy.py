@@ -11,7 +11,7 @@ For each size L (default: the report size 400 and 100 000) this script
    (a) numpy.linalg.lstsq(V.T, Y.T, rcond=None) and
    (b) the normal equations V V.T, V Y.T with numpy.linalg.cholesky and triangular solves
        (scipy.linalg.cho_solve when scipy is installed, else two numpy.linalg.solve),
-   both INCLUDING building the regressor V (gpc.md §2.2: for each k = p..L-1 the column
+   both INCLUDING building the regressor V (docs/design.md §5.2: for each k = p..L-1 the column
    [u(k); d(k); u(k-1); d(k-1); y(k-1); ...; u(k-p); d(k-p); y(k-p)]) from the raw u, y,
    d arrays, and separately the solve alone on a prebuilt V;
 3. writes u, d, y and numpy's lstsq coefficients to a binary file and runs
@@ -104,7 +104,7 @@ def make_data(length: int, seed: int):
 
 
 def build_regressor(u: np.ndarray, d: np.ndarray, y: np.ndarray, p: int):
-    """V.T (windows x n_V) and Y.T (windows x m), rows k = p..L-1, columns as gpc.md §2.2."""
+    """V.T (windows x n_V), Y.T (windows x m), rows k = p..L-1, columns as docs/design.md §5.2."""
     length = len(y)
     z = np.concatenate([u, d, y], axis=1)
     blocks = [u[p:], d[p:]] + [z[p - i : length - i] for i in range(1, p + 1)]

@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
 """vehicle-dyn's passive 7-DOF HMMWV against numpy RK4 and scipy solve_ivp, in the same run.
 
-The model is the linear 7-DOF ride model of ../shared/spec/vehicle.md §1.2 with the modified
+The model is the linear 7-DOF ride model of docs/design.md §9.1 with the modified
 HMMWV preset (crates/vehicle-dyn/presets/hmmwv_modified.toml, read here with tomllib:
-strut rates × motion ratio², decision 9), driven at 20 km/h over 150 m of the Perryman 3
+strut rates × motion ratio², docs/design.md §9.2), driven at 20 km/h over 150 m of the Perryman 3
 surrogate (roads/perryman3_surrogate.csv), front axle starting at x = wheelbase, rear axle
 delayed by wheelbase / V, road heights linearly interpolated and road velocities V × the
 segment slope. Times:

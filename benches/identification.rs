@@ -36,7 +36,7 @@ use ridectl_workspace::{StateSpace, gaussian, rng};
 use std::hint::black_box;
 use std::time::Duration;
 
-/// Plant and model dimensions of the report (gpc.md §2.2).
+/// Plant and model dimensions of the report (docs/design.md §5.2).
 const N_STATES: usize = 8;
 const M: usize = 3;
 const RC: usize = 4;

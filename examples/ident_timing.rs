@@ -14,7 +14,7 @@
 //! | `L·r_c` f64 | `u`, sample-major (row `k` is `u(k)`) |
 //! | `L·r_d` f64 | `d`, sample-major |
 //! | `L·m` f64 | `y`, sample-major |
-//! | `n_V·m` f64 | if `has_ref`: reference coefficients `Θ` (`n_V × m`, row-major), rows in the order of `V` (gpc.md §2.2): `u(k), d(k), u(k−1), d(k−1), y(k−1), …, y(k−p)` |
+//! | `n_V·m` f64 | if `has_ref`: reference coefficients `Θ` (`n_V × m`, row-major), rows in the order of `V` (docs/design.md §5.2): `u(k), d(k), u(k−1), d(k−1), y(k−1), …, y(k−p)` |
 //!
 //! The model is `ArxSpec::new(p, m, r_c).disturbances(r_d)` with every default. After a
 //! warm-up, `identify` runs until at least `--min-reps` (200) repetitions and `--min-secs`

@@ -38,7 +38,7 @@ def regressors(u, d, y, n_corners, term, road):
     v_prev = np.vstack([np.zeros((1, n_corners)), v[:-1]])
     coupling, direct = {
         "none": (None, False),
-        "same-sample": (v, False),  # gpc.md §5.1: u(k-i) ⊗ v(k-i), i ≥ 1
+        "same-sample": (v, False),  # docs/design.md §5.4: u(k-i) ⊗ v(k-i), i ≥ 1
         "eta0": (v_prev, True),  # u(k-i) ⊗ v(k-1-i), i ≥ 0
         "eta0-tanh": (np.tanh(v_prev / 0.02), True),
         "instant-sign": (np.sign(v), True),  # implicit: u(k) ⊗ sign v(k)

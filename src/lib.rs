@@ -112,7 +112,7 @@ pub fn draw_uniform(rng: &mut ChaCha8Rng, lo: f64, hi: f64) -> f64 {
     rng.random_range(lo..hi)
 }
 
-/// The regressor of `gpc.md` §2.2, built directly from its definition: one row per window
+/// The regressor of `docs/design.md` §5.2, built directly from its definition: one row per window
 /// `k = p … L−1`, `[u(k); d(k); u(k−1); d(k−1); y(k−1); …; u(k−p); d(k−p); y(k−p)]`
 /// (the current terms only when asked for). Returns `(Vᵀ, Y)` with `Y` the targets `y(k)`.
 #[must_use]
@@ -149,7 +149,7 @@ pub fn regressor_matrix(
     (vt, targets)
 }
 
-/// The parameter matrix `P = [β₀ γ₀ | β₁ γ₁ α₁ | … | β_p γ_p α_p]` (`gpc.md` §2.2) of a
+/// The parameter matrix `P = [β₀ γ₀ | β₁ γ₁ α₁ | … | β_p γ_p α_p]` (`docs/design.md` §5.2) of a
 /// linear model, read through its public accessors, in the order of [`regressor_matrix`].
 #[must_use]
 pub fn parameter_matrix(model: &gpc_core::ArxModel, direct_u: bool, direct_d: bool) -> Mat<f64> {
@@ -182,7 +182,7 @@ pub fn rel_diff(a: &Mat<f64>, b: &Mat<f64>) -> f64 {
     (a - b).norm_l2() / b.norm_l2().max(f64::MIN_POSITIVE)
 }
 
-/// A linear quarter car (`vehicle.md` §2, tire damping 0) sampled with a zero-order hold
+/// A linear quarter car (`docs/design.md` §9.3, tire damping 0) sampled with a zero-order hold
 /// on the actuator force `u` (N, in parallel with the spring, pushing the bodies apart)
 /// and the road elevation `d` (m): the continuous model integrated over one period `dt`
 /// by `substeps` RK4 steps (a linear map, so the discrete plant is exact for RK4).
@@ -248,7 +248,7 @@ pub fn quarter_car(
     }
 }
 
-/// The HMMWV modified front corner of `vehicle.md` §2 at 0.01 s, 10 substeps.
+/// The HMMWV modified front corner of `docs/design.md` §9.3 at 0.01 s, 10 substeps.
 #[must_use]
 pub fn hmmwv_front_quarter_car() -> StateSpace {
     quarter_car(1250.0, 100.0, 60_000.0, 3_600.0, 500_000.0, 0.01, 10)

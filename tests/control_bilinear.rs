@@ -1,4 +1,4 @@
-//! bGPC: the oracle of gpc.md §5.4 and the reduction to linear GPC when η = 0.
+//! bGPC: the oracle of docs/design.md §15.3 and the reduction to linear GPC when η = 0.
 
 use faer::mat;
 use gpc_core::control::{
@@ -34,7 +34,7 @@ fn settings(method: BilinearMethod) -> BilinearSettings {
     }
 }
 
-/// Drives the controller to the §4.6 history: y(t−2) = 0.2, u(t−2) = 0, y(t−1) = 1, u(t−1) = 1.
+/// Drives the controller to the §15.2 history: y(t−2) = 0.2, u(t−2) = 0, y(t−1) = 1, u(t−1) = 1.
 fn at_oracle_history(c: &mut BilinearGpc) -> f64 {
     c.step(&[0.2]).unwrap();
     c.set_applied(&[1.0]).unwrap();

@@ -1,4 +1,4 @@
-//! Constrained GPC: the QP oracle of gpc.md §6, loose bounds, fallbacks and 10 000
+//! Constrained GPC: the QP oracle of docs/design.md §15.4, loose bounds, fallbacks and 10 000
 //! random property cases with zero limit violations.
 
 use faer::linalg::solvers::Solve;
@@ -301,7 +301,7 @@ fn output_bounded(max_abs: f64) -> ConstrainedGpc {
     ConstrainedGpc::new(g, ConstraintSettings::symmetric(1, 10.0)).unwrap()
 }
 
-/// |y(t+j)| ≤ 1: the unconstrained law of gpc.md §4.6 predicts y(t) = 1.216299, so the
+/// |y(t+j)| ≤ 1: the unconstrained law of docs/design.md §15.2 predicts y(t) = 1.216299, so the
 /// bound on y(t) is active and the others are not. The soft QP must return the solution of
 /// the equality-constrained problem (KKT system solved directly), with no slack.
 #[test]

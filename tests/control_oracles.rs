@@ -1,4 +1,4 @@
-//! The numeric oracles of gpc.md §3.3 (prediction matrices) and §4.6 (control law).
+//! The numeric oracles of docs/design.md §15.1 (prediction matrices) and §15.2 (control law).
 
 use faer::{Mat, mat};
 use gpc_core::control::{
@@ -83,7 +83,7 @@ fn settings(hc: usize, variant: Variant) -> GpcSettings {
         .r1_scalar(0.1)
 }
 
-/// History of §4.6: y(t−2) = 0.2, y(t−1) = 1.0, u(t−2) = 0, u(t−1) = 1.
+/// History of §15.2: y(t−2) = 0.2, y(t−1) = 1.0, u(t−2) = 0, u(t−1) = 1.
 fn history() -> (Mat<f64>, Mat<f64>) {
     (mat![[0.0], [1.0]], mat![[0.2], [1.0]])
 }
@@ -160,7 +160,7 @@ fn disturbance_terms_of_gpc_md_4_6() {
     let u = (&preview.k
         * &preview.free_response(&up, &yp, &Mat::zeros(2, 1), &mat![[1.0], [0.0], [0.0]]))[(0, 0)];
     assert!((u + 2.536008).abs() < tol, "preview u(t) = {u}");
-    // Explicit with d_f = 0 (the `zero` option): the oracle of gpc.md §4.6.
+    // Explicit with d_f = 0 (the `zero` option): the oracle of docs/design.md §15.2.
     let explicit = GpcGains::new(
         &model,
         &settings(3, Variant::Explicit).future_disturbance(FutureDisturbance::Zero),
@@ -173,7 +173,7 @@ fn disturbance_terms_of_gpc_md_4_6() {
     assert!((u + 2.414214).abs() < tol, "explicit u(t) = {u}");
 
     // Explicit with the last measured d held (the default): K1G plus K1Γ·1 on the newest
-    // d, i.e. the §4.6 numbers −0.126813 + (−0.248606 − 0.076511 + 0.020077).
+    // d, i.e. the §15.2 numbers −0.126813 + (−0.248606 − 0.076511 + 0.020077).
     let hold = GpcGains::new(&model, &settings(3, Variant::Explicit)).unwrap();
     // Four 6-digit figures summed: up to 4 × 5e-7 of rounding.
     assert_mat("K1G hold", &hold.gamma_c, &[&[-0.052588, -0.431853]], 2e-6);

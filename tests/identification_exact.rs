@@ -1,4 +1,4 @@
-//! Noise-free identification: the gpc.md §3.3 oracle and seeded random MIMO plants whose
+//! Noise-free identification: the docs/design.md §15.1 oracle and seeded random MIMO plants whose
 //! Markov parameters are known from their state-space form.
 
 use faer::Mat;
@@ -35,7 +35,8 @@ fn oracle_of_gpc_md_3_3() {
         }
         let rep = model.fit_report().unwrap();
         assert_eq!(rep.rank, 5);
-        // cond(V) ≈ 29.7 per gpc.md; the estimate is of the scaled V, within a small factor.
+        // cond(V) ≈ 29.7 per docs/design.md §15.1; the estimate is of the scaled V, within a
+        // small factor.
         assert!(
             rep.condition_estimate > 3.0 && rep.condition_estimate < 300.0,
             "{}",

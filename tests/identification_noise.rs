@@ -1,5 +1,5 @@
 //! Equation-error noise: the least-squares estimate is consistent and its error falls as
-//! 1/√L (testing.md §2 item 3): the RMS coefficient error at L = 1000 is twice that at
+//! 1/√L (docs/design.md §16.1): the RMS coefficient error at L = 1000 is twice that at
 //! L = 4000 in theory; the test accepts 1.6–2.5 over 200 seeds.
 
 use faer::Mat;

@@ -1,4 +1,4 @@
-//! Property tests (testing.md §2 item 6): scaling u by a and y by b scales β by b/a, γ by
+//! Property tests (docs/design.md §16.1): scaling u by a and y by b scales β by b/a, γ by
 //! b, leaves α unchanged; permuting the control channels permutes the columns of β.
 
 use faer::Mat;

@@ -122,7 +122,8 @@ fn true_cond(vt: &Mat<f64>) -> f64 {
 }
 
 /// Fits the near-dependent case and returns (true cond(V), fit report, coefficient error,
-/// the QR-grade bound 10·cond·ε·‖θ‖), against θ = [β0, β1, α1, β2, α2] in gpc.md §2.1 order.
+/// the QR-grade bound 10·cond·ε·‖θ‖), against θ = [β0, β1, α1, β2, α2] in docs/design.md §5.2
+/// order.
 fn fit_near_dependent(eps: f64, seed: u64) -> (f64, gpc_core::FitReport, f64, f64) {
     let theta = Mat::from_fn(1, 5, |_, j| [0.0, 1.0, 1.5, 0.5, -0.7][j]);
     let (u, y) = near_dependent_case(eps, seed);

@@ -33,7 +33,7 @@ fn bilinear_model_is_recovered_exactly() {
     let truth = bilinear_truth();
     let mut r = rng(3);
     let len = 600;
-    // Amplitude-varying input so w is not collinear with u and y (gpc.md §5.2).
+    // Amplitude-varying input so w is not collinear with u and y (docs/design.md §5.4).
     let g = gaussian(&mut r, len, 2);
     let u = Mat::from_fn(len, 2, |k, j| {
         0.5 * g[(k, j)] * (1.0 + 0.5 * ((k / 25) % 3) as f64)
@@ -120,7 +120,7 @@ fn free_run_simulation_and_one_step_prediction_match_a_hand_simulation() {
     let sim = truth
         .simulate(&Experiment::new(u.as_ref(), y0.as_ref()))
         .unwrap();
-    // Hand simulation from gpc.md §5.1, written out for p = 2 and coupling [1].
+    // Hand simulation from docs/design.md §5.4, written out for p = 2 and coupling [1].
     let mut y = Mat::<f64>::zeros(len, 2);
     for k in 0..2 {
         for a in 0..2 {

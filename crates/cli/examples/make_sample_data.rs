@@ -6,10 +6,10 @@
 //! cargo run -p ridectl-cli --example make_sample_data -- out.csv # writes elsewhere
 //! ```
 //!
-//! The plant is the linear quarter car of `vehicle.md` §2 with the "HMMWV modified, front"
-//! parameter set; the experiment follows README decision 11 / report §6 (band-limited white
-//! noise on the actuator while the passive corner drives over a random road at 40 km/h,
-//! L = 400 samples at 0.01 s). Every parameter is a named constant below, and
+//! The plant is the linear quarter car of `docs/design.md` §9.3 with the "HMMWV modified,
+//! front" parameter set; the experiment follows `docs/design.md` §12 / report §6
+//! (band-limited white noise on the actuator while the passive corner drives over a random
+//! road at 40 km/h, L = 400 samples at 0.01 s). Every parameter is a named constant below, and
 //! `data/README.md` lists each one with its source. The output is deterministic: all random
 //! draws come from a `ChaCha8Rng` with a fixed seed, one stream per signal, so changing one
 //! signal's draws leaves the others unchanged.
@@ -22,40 +22,40 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 use std::fmt::Write as _;
 
-/// Sprung mass per corner, kg (`vehicle.md` §2, HMMWV modified, front).
+/// Sprung mass per corner, kg (`docs/design.md` §9.3, HMMWV modified, front).
 pub const SPRUNG_MASS: f64 = 1250.0;
-/// Unsprung mass per corner, kg (`vehicle.md` §2, an assumed value there).
+/// Unsprung mass per corner, kg (`docs/design.md` §9.3, an assumed value there).
 pub const UNSPRUNG_MASS: f64 = 100.0;
-/// Suspension wheel rate, N/m (`vehicle.md` §2: strut 250 kN/m × motion ratio² 0.238).
+/// Suspension wheel rate, N/m (`docs/design.md` §9.3: strut 250 kN/m × motion ratio² 0.238).
 pub const SPRING_RATE: f64 = 60_000.0;
-/// Suspension wheel damping, N·s/m (`vehicle.md` §2: strut 15 kN·s/m × 0.238).
+/// Suspension wheel damping, N·s/m (`docs/design.md` §9.3: strut 15 kN·s/m × 0.238).
 pub const DAMPING: f64 = 3_600.0;
-/// Tire vertical stiffness, N/m (`vehicle.md` §2, assumed there). No tire damping.
+/// Tire vertical stiffness, N/m (`docs/design.md` §9.3, assumed there). No tire damping.
 pub const TIRE_STIFFNESS: f64 = 500_000.0;
 
-/// Control (sample) period, s (report Table 2, README decision 11).
+/// Control (sample) period, s (report Table 2, `docs/design.md` §12).
 pub const DT: f64 = 0.01;
 /// RK4 substeps per control period (1 ms substeps).
 pub const SUBSTEPS: usize = 10;
-/// Recorded samples L (report §6, README decision 11).
+/// Recorded samples L (report §6, `docs/design.md` §12).
 pub const SAMPLES: usize = 400;
 /// Samples simulated and discarded before recording (3 s), so that the start-up from rest
 /// has decayed: the body mode (1.04 Hz, ζ = 0.21) decays with a time constant of 0.73 s.
 pub const WARMUP: usize = 300;
 
-/// Vehicle speed, m/s (40 km/h, README decision 11).
+/// Vehicle speed, m/s (40 km/h, `docs/design.md` §12).
 pub const SPEED: f64 = 40.0 / 3.6;
-/// Stationary RMS of the road elevation, m: 30 mm, inside the 25–38 mm band that README
-/// decision 10 gives for the Perryman 3 surrogate (this road is not that surrogate).
+/// Stationary RMS of the road elevation, m: 30 mm, inside the 25–38 mm band that
+/// `docs/design.md` §11.4 gives for the Perryman 3 surrogate (this road is not that surrogate).
 pub const ROAD_RMS: f64 = 0.03;
 /// Wavelength, m, above which the road's `n⁻²` elevation spectrum is flattened by the leak
-/// of the integrator (`vehicle.md` §4.1: wavelengths above 20 m removed).
+/// of the integrator (`docs/design.md` §11.4: wavelengths above 20 m removed).
 pub const ROAD_CUTOFF_WAVELENGTH: f64 = 20.0;
 
 /// Standard deviation of the actuator force, N.
 ///
 /// Chosen so that the actuator-driven body acceleration is of the same order as the
-/// road-driven one (README decision 11): if the force were much smaller, the road would
+/// road-driven one (`docs/design.md` §12): if the force were much smaller, the road would
 /// dominate the data and the control Markov parameters (`β`) would be poorly determined,
 /// which is what the GPC is built on; if it were much larger, the data would not represent
 /// the road-driven operating condition that the controller must handle. A white force
@@ -86,7 +86,7 @@ pub const HEADER: &str = "time_s,force_N,road_m,body_accel_mps2,susp_travel_m,un
 /// State `x = [z_s, ż_s, z_u, ż_u]` (m, m/s), deviations from static equilibrium, + up.
 type State = [f64; 4];
 
-/// Body acceleration `z̈_s`: `m_s z̈_s = −k_s(z_s−z_u) − c_s(ż_s−ż_u) + u` (`vehicle.md` §2;
+/// Body acceleration `z̈_s`: `m_s z̈_s = −k_s(z_s−z_u) − c_s(ż_s−ż_u) + u` (`docs/design.md` §9.3;
 /// the actuator force `u` acts up on the body and down on the wheel).
 fn body_accel(x: &State, u: f64) -> f64 {
     (-SPRING_RATE * (x[0] - x[2]) - DAMPING * (x[1] - x[3]) + u) / SPRUNG_MASS

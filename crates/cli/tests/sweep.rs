@@ -130,7 +130,7 @@ fn short_sweep_makes_physical_sense_and_writes_every_output() {
             "{v} km/h: preview {pp} N vs explicit {pe} N"
         );
     }
-    // Effectiveness follows from its definition (decision 7).
+    // Effectiveness follows from its definition (docs/design.md §13.1).
     let j = value(&rows, "sine", 50.0, "gpc-preview", "j_y_hat");
     let f = value(&rows, "sine", 50.0, "gpc-preview", "rms_force_n");
     let e = value(&rows, "sine", 50.0, "gpc-preview", "e_force_per_n");

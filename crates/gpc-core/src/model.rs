@@ -84,7 +84,7 @@ pub struct ArxCoefficients {
     pub offset: Vec<f64>,
 }
 
-/// An ARX model (`gpc.md` §2, §5.1):
+/// An ARX model (`docs/design.md` §5.1, §5.4):
 /// `y(t) = c + Σᵢ₌₁..ₚ αᵢ y(t−i) + Σᵢ₌₀..ₚ βᵢ u(t−i) + Σᵢ₌₀..ₚ γᵢ d(t−i) + Σᵢ₌₁..ₚ ηᵢ w(t−i)`,
 /// `w = u ⊗ y_c`.
 #[derive(Debug, Clone, PartialEq)]
@@ -182,7 +182,7 @@ impl ArxModel {
     /// ```
     /// use faer::mat;
     /// use gpc_core::{ArxCoefficients, ArxModel};
-    /// // The scalar oracle of gpc.md §3.3.
+    /// // The scalar oracle of docs/design.md §15.1.
     /// let model = ArxModel::from_coefficients(ArxCoefficients {
     ///     alpha: vec![mat![[1.5]], mat![[-0.7]]],
     ///     beta: vec![mat![[0.5]], mat![[1.0]], mat![[0.25]]],

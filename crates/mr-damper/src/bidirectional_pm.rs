@@ -1,4 +1,4 @@
-//! The bidirectional fail-safe permanent-magnet MR damper (`vehicle.md` §3.6).
+//! The bidirectional fail-safe permanent-magnet MR damper (`docs/design.md` §10.7).
 
 use crate::error::{DamperError, finite, non_negative, positive};
 use crate::fluid::FluidCurve;
@@ -30,13 +30,13 @@ pub enum Hysteresis {
 
 /// Parameters of [`BidirectionalPmDamper`].
 ///
-/// Model (`vehicle.md` §3.6, with a smooth sign):
+/// Model (`docs/design.md` §10.7, with a smooth sign):
 ///
 /// - gap field B(i) = B_s·tanh((B_pm + k_i·i)/B_s) T (signed; magnet and coil in series,
 ///   saturating at B_s);
 /// - yield stress τ_y(|B|) from the fluid curve ([`FluidCurve`]);
 /// - yield force F_y(i) = K_y·τ_y(|B(i)|), with K_y = c·A_p·L_a/h the yield area in m²
-///   (parallel-plate flow mode, `vehicle.md` §3.1: flow coefficient c ≈ 2–3, piston area
+///   (parallel-plate flow mode, `docs/design.md` §10.2: flow coefficient c ≈ 2–3, piston area
 ///   A_p, active pole length L_a, gap h);
 /// - force F = −(c_visc·v + F_y(i)·s(v)) N (sign convention of the crate: positive when
 ///   extending, so a passive damper gives F·v ≤ 0), with s(v) the smooth sign or the Dahl
@@ -107,7 +107,7 @@ impl DamperState for PmState {
 
 /// The bidirectional fail-safe permanent-magnet MR damper: magnets and coils alternate in
 /// the inner cylinder, so zero current leaves a fail-safe field, positive current
-/// strengthens it and negative current cancels it (`vehicle.md` §3.6).
+/// strengthens it and negative current cancels it (`docs/design.md` §10.7).
 /// The model is described at [`BidirectionalPmParams`].
 ///
 /// # Example

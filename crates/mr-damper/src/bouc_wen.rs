@@ -1,4 +1,4 @@
-//! Spencer, Dyke, Sain & Carlson (1997) modified Bouc–Wen MR damper model (`vehicle.md` §3.2).
+//! Spencer, Dyke, Sain & Carlson (1997) modified Bouc–Wen MR damper model (`docs/design.md` §10.3).
 
 use crate::error::{DamperError, finite, non_negative, positive};
 use crate::{DamperModel, DamperState};
@@ -52,7 +52,7 @@ pub struct SpencerParams {
 
 impl SpencerParams {
     /// The published parameter set (Spencer et al., *ASCE J. Eng. Mech.* 123(3):230–238,
-    /// 1997, Table 1 \[M\], as listed in `vehicle.md` §3.2), converted from cm to m:
+    /// 1997, Table 1 \[M\], as listed in `docs/design.md` §10.3), converted from cm to m:
     /// c_0a 21.0 N·s/cm, c_0b 3.50 N·s/(cm·V), k_0 46.9 N/cm, c_1a 283 N·s/cm,
     /// c_1b 2.95 N·s/(cm·V), k_1 5.00 N/cm, x_0 14.3 cm, α_a 140 N/cm, α_b 695 N/(cm·V),
     /// γ = β = 363 cm⁻², A = 301, n = 2, η = 190 s⁻¹; command 0–2.25 V \[M\].
@@ -85,7 +85,7 @@ impl SpencerParams {
     }
 
     /// The same device with its forces scaled by `ratio` (α, c_0, c_1 multiplied by it,
-    /// `vehicle.md` §3.2 \[A\]); the hysteresis shape (γ, β, A, n) and k_0 are kept.
+    /// `docs/design.md` §10.3 \[A\]); the hysteresis shape (γ, β, A, n) and k_0 are kept.
     ///
     /// # Example
     ///

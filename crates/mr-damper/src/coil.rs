@@ -27,9 +27,9 @@ pub struct CoilParams {
 }
 
 impl CoilParams {
-    /// The default coil and driver: L = 50 mH and R = 5 Ω, so L/R = 10 ms (`vehicle.md` §3.5
+    /// The default coil and driver: L = 50 mH and R = 5 Ω, so L/R = 10 ms (`docs/design.md` §10.6
     /// \[A\]; the LORD RD-8040-1 coil is 5 Ω \[M\]); a current-controlled driver with τ_d = 3 ms
-    /// (`vehicle.md` §3.5: 2–5 ms \[A\]); a 24 V supply (military vehicles' 24 V electrical
+    /// (`docs/design.md` §10.6: 2–5 ms \[A\]); a 24 V supply (military vehicles' 24 V electrical
     /// system \[A\]); an ideal freewheeling diode, R_fw = 0 \[A\].
     ///
     /// # Example

@@ -18,7 +18,7 @@ const TABLE_INTERVALS: usize = 1024;
 const TABLE_H_MAX_APM: f64 = 1.0e6;
 
 /// Yield stress vs flux density of an MR fluid, from Carlson's fitted curves
-/// (Carlson, *Int. J. Mod. Phys. B* 19:1463–1470, 2005; `vehicle.md` §3.4):
+/// (Carlson, *Int. J. Mod. Phys. B* 19:1463–1470, 2005; `docs/design.md` §10.5):
 ///
 /// - τ_y(H) = C·271 700·φ^1.5239·tanh(6.33e−6·H) Pa, H in A/m;
 /// - B(H) = 1.91·φ^1.133·[1 − exp(−10.97·μ0·H)] + μ0·H T.
@@ -36,7 +36,7 @@ const TABLE_H_MAX_APM: f64 = 1.0e6;
 /// use mr_damper::FluidCurve;
 ///
 /// let f = FluidCurve::mrf_132dg();
-/// // vehicle.md §3.4 table: 26.8 kPa at 0.52 T (H = 100 kA/m)
+/// // docs/design.md §10.5 table: 26.8 kPa at 0.52 T (H = 100 kA/m)
 /// assert!((f.yield_stress_pa(0.52) / 26.8e3 - 1.0).abs() < 0.02);
 /// ```
 #[derive(Debug, Clone, PartialEq)]
@@ -51,7 +51,7 @@ pub struct FluidCurve {
 
 impl FluidCurve {
     /// LORD MRF-132DG: φ = 0.32, hydrocarbon carrier (C = 1.0), η(40 °C) = 0.112 Pa·s
-    /// (LORD datasheet \[M\], `vehicle.md` §3.4).
+    /// (LORD datasheet \[M\], `docs/design.md` §10.5).
     ///
     /// # Example
     ///
@@ -66,7 +66,8 @@ impl FluidCurve {
         CURVE.get_or_init(|| Self::build(0.32, 1.0, 0.112)).clone()
     }
 
-    /// LORD MRF-140CG: φ = 0.40, hydrocarbon carrier, η = 0.280 Pa·s (\[M\], `vehicle.md` §3.4).
+    /// LORD MRF-140CG: φ = 0.40, hydrocarbon carrier, η = 0.280 Pa·s
+    /// (\[M\], `docs/design.md` §10.5).
     ///
     /// # Example
     ///

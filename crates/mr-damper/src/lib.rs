@@ -2,8 +2,8 @@
 //!
 //! The crate knows nothing of vehicles or control. Each model implements [`DamperModel`]:
 //! its force and the time derivative of its internal state, so a plant integrator can
-//! evaluate it at its own substeps and integrate its state there (decision 13 of the
-//! ridectl specification). Models:
+//! evaluate it at its own substeps and integrate its state there (ridectl's
+//! `docs/design.md` §9.4). Models:
 //!
 //! | model | file | state |
 //! | --- | --- | --- |
@@ -19,8 +19,8 @@
 //!
 //! The stroke `x` (m) and stroke velocity `v` (m/s) are positive in extension. The force
 //! `F` (N) is the force the damper applies to its mounts, positive when it acts to extend
-//! the damper (ridectl `gpc.md` §6). A passive damper's force opposes the motion: the power
-//! it dissipates is `P = −F·v ≥ 0`. The literature's models (Spencer, Kwok) give the
+//! the damper (ridectl `docs/design.md` §10.1). A passive damper's force opposes the motion:
+//! the power it dissipates is `P = −F·v ≥ 0`. The literature's models (Spencer, Kwok) give the
 //! resisting force `F_lit = −F`; the models here return `F`.
 //!
 //! # Example

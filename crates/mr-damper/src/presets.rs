@@ -1,7 +1,7 @@
 //! Ready-made dampers, every number with its source or marked \[A\] (assumed).
 //!
-//! Tags as in the ridectl specification: \[S\] read in a public source, \[M\] recalled from the
-//! named publication, \[calc\] derived here, \[A\] assumed.
+//! Tags as in ridectl's `docs/design.md` §1.1: \[S\] read in a public source, \[M\] recalled
+//! from the named publication, \[calc\] derived here, \[A\] assumed.
 
 use crate::bidirectional_pm::{BidirectionalPmDamper, BidirectionalPmParams, Hysteresis};
 use crate::bouc_wen::{SpencerBoucWen, SpencerParams};
@@ -11,7 +11,7 @@ use crate::tanh::{TanhDamper, TanhParams};
 
 /// Reference stroke velocity in m/s at which the HMMWV damper is sized \[A\]: a typical
 /// peak strut velocity in off-road ride (the damper stroke is ≈ ±54 mm at mid-stroke,
-/// `vehicle.md` §1.1; 0.5 m/s is that amplitude at ≈ 1.5 Hz, near the body modes).
+/// `docs/design.md` §9.2; 0.5 m/s is that amplitude at ≈ 1.5 Hz, near the body modes).
 ///
 /// # Example
 ///
@@ -22,7 +22,7 @@ pub const HMMWV_SIZING_VELOCITY_MPS: f64 = 0.5;
 
 /// The passive strut damping in N·s/m the fail-safe force reproduces at
 /// [`HMMWV_SIZING_VELOCITY_MPS`]: the modified HMMWV's front strut damper, 15 kN·s/m
-/// (seed Table 1 \[S\], `vehicle.md` §1.1; decision 9 makes the modified vehicle the default).
+/// (seed Table 1 \[S\], `docs/design.md` §9.2, which makes the modified vehicle the default).
 ///
 /// # Example
 ///
@@ -36,9 +36,9 @@ pub const HMMWV_FAIL_SAFE_DAMPING_NSPM: f64 = 15_000.0;
 /// Sizing (see `docs/mr-damper.md`):
 ///
 /// - magnetic circuit: B_pm = 0.30 T, k_i = 0.30 T/A, B_s = 0.8 T, i ∈ [−1, +1.5] A
-///   (`vehicle.md` §3.6 \[A\]); the field cancels at −1 A and is 0.287 T at 0 A and 0.587 T
+///   (`docs/design.md` §10.7 \[A\]); the field cancels at −1 A and is 0.287 T at 0 A and 0.587 T
 ///   at 1.5 A \[calc\];
-/// - fluid: MRF-132DG (`vehicle.md` §3.4);
+/// - fluid: MRF-132DG (`docs/design.md` §10.5);
 /// - field-off viscous coefficient c_visc = 2 kN·s/m \[A\]: soft enough that the cancelled
 ///   damper (1 kN at 0.5 m/s) is well below every passive strut setting of seed Table 1
 ///   (15–30 kN·s/m);
@@ -46,12 +46,12 @@ pub const HMMWV_FAIL_SAFE_DAMPING_NSPM: f64 = 15_000.0;
 ///   the modified front strut's passive force, 15 kN·s/m × 0.5 m/s = 7.5 kN, i.e.
 ///   K_y = (7.5 kN − c_visc·0.5 m/s)/τ_y(0.287 T) = 6.5 kN/12.595 kPa. The maximum force is
 ///   then ≈ 17.2 kN at 0.5 m/s, above the basic HMMWV's 30 kN·s/m × 0.5 m/s = 15 kN and
-///   inside the 10–20 kN of `vehicle.md` §3.2; far below the seed's 150 kN *active*
+///   inside the 10–20 kN of `docs/design.md` §10.3; far below the seed's 150 kN *active*
 ///   actuator limit (Table 2), which an MR damper cannot reach. An equivalent geometry is
 ///   flow coefficient 2.5, piston area 2.0e-3 m², active length 0.103 m, gap 1 mm \[A\];
 /// - smooth-sign velocity scale v_s = 0.02 m/s \[A\], the ratio of yield force to pre-yield
 ///   damping of the Spencer device at 1.5 V (f_c/(c_0 + c_1) ≈ 698 N / 31.4 kN·s/m ≈
-///   0.022 m/s \[calc from `vehicle.md` §3.2\]); the yield part reaches 99.5 % of F_y at
+///   0.022 m/s \[calc from `docs/design.md` §10.3\]); the yield part reaches 99.5 % of F_y at
 ///   0.2 m/s. The steepest slope dF/dv is then c_visc + F_y,max/v_s ≈ 0.81 MN·s/m
 ///   ([`BidirectionalPmDamper::max_damping_slope_nspm`]): a plant integrator must keep its
 ///   explicit substeps below ≈ 2.8·m_u/0.81e6 ≈ 0.35 ms for m_u = 100 kg;

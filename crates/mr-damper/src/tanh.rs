@@ -1,4 +1,4 @@
-//! The hyperbolic-tangent MR damper model (`vehicle.md` §3.3).
+//! The hyperbolic-tangent MR damper model (`docs/design.md` §10.4).
 
 use crate::DamperModel;
 use crate::error::{DamperError, finite, non_negative, positive};
@@ -40,7 +40,7 @@ pub struct TanhParams {
 }
 
 impl TanhParams {
-    /// The assumed set of `vehicle.md` §3.3 sized to LORD RD-8040-1 datasheet figures \[M\]
+    /// The assumed set of `docs/design.md` §10.4 sized to LORD RD-8040-1 datasheet figures \[M\]
     /// (>2447 N peak-to-peak at 5 cm/s and 1 A; <667 N at 20 cm/s and 0 A): c(i) = 800 +
     /// 1500·i N·s/m \[A\], α(i) = 150 + 1050·i N \[A\], β = 60 s/m \[A\], δ = k = f_0 = 0 \[A\],
     /// current 0 … 1 A (RD-8040-1 continuous rating \[M\]).

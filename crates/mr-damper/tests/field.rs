@@ -3,7 +3,7 @@
 use mr_damper::characterize::force_ratios;
 use mr_damper::{DamperModel, FluidCurve, presets};
 
-/// vehicle.md §3.4 table, MRF-132DG (values rounded to 0.1 kPa / 0.01 T there).
+/// docs/design.md §10.5 table, MRF-132DG (values rounded to 0.1 kPa / 0.01 T there).
 #[test]
 fn fluid_curve_reproduces_the_spec_table() {
     let f = FluidCurve::mrf_132dg();

@@ -1,4 +1,4 @@
-//! Passivity (testing.md §2 item 16, issue 5 item 5).
+//! Passivity (docs/design.md §16.3, issue 5 item 5).
 //!
 //! Sign convention: F > 0 extends the damper, v > 0 is extension; the power the damper
 //! dissipates is P = −F·v. "F·v ≥ 0 dissipation" of the issue is P ≥ 0 here (the

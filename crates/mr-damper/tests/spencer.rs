@@ -47,7 +47,7 @@ fn bingham_fit(samples: &[mr_damper::characterize::LoopSample], v_max: f64) -> (
 }
 
 /// Published levels: the Bingham model Spencer et al. fitted to the same device at 1.5 V,
-/// f_c = 670 N and f_0 = −95 N (Spencer et al. 1997, as listed in `vehicle.md` §3.1 [M]).
+/// f_c = 670 N and f_0 = −95 N (Spencer et al. 1997, as listed in `docs/design.md` §10.2 [M]).
 /// The Spencer preset's post-yield loop at 1.5 V, fitted the same way, must give the yield
 /// force f_c within 15 % and the offset f_0 within 30 N. (The Bingham slope c_0 = 50 N·s/cm
 /// listed there is NOT reproduced: the fit gives ≈ 27 N·s/cm; see docs/mr-damper.md.)
@@ -120,8 +120,8 @@ fn bouc_wen_step_size() {
 }
 
 /// The tanh preset against the LORD RD-8040-1 datasheet figures it was sized to
-/// (`vehicle.md` §3.3 [M]): > 2447 N peak-to-peak at 5 cm/s and 1 A, < 667 N at 20 cm/s
-/// and 0 A; the spec's own figures are 2620 N and 620 N [calc].
+/// (`docs/design.md` §10.4 [M]): > 2447 N peak-to-peak at 5 cm/s and 1 A, < 667 N at 20 cm/s
+/// and 0 A; that section's own figures are 2620 N and 620 N [calc].
 #[test]
 fn tanh_preset_datasheet_levels() {
     let d = presets::rd_8040_1_tanh();

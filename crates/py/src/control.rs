@@ -1,6 +1,6 @@
 //! `Gpc`, `BilinearGpc` and `ConstrainedGpc` over `gpc_core::control`.
 //!
-//! Timing (spec decision 3): ``step`` takes y(t−1), d(t−1) and, for preview,
+//! Timing (docs/design.md §3.1): ``step`` takes y(t−1), d(t−1) and, for preview,
 //! d(t … t+h_d−1), and returns u(t) to hold over [t, t+1). ``step`` copies its inputs into
 //! buffers allocated once, runs the allocation-free Rust step and returns a new small
 //! array; ``run`` loops over rows in Rust with the GIL released.

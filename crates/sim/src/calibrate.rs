@@ -3,7 +3,7 @@
 //!
 //! The report's figure 7 has the open-loop Sine objective J_y peaking at 50 km/h (its
 //! TruckSim vehicle's pitch resonance); ridectl's modified HMMWV peaks at 55–62 km/h. The
-//! pitch inertia is the least certain parameter of the model (`vehicle.md`: Chrono's value
+//! pitch inertia is the least certain parameter of the model (`docs/design.md` §9.2: Chrono's value
 //! scaled with the sprung mass), and it moves the pitch resonance, so it is the one fitted.
 //!
 //! The peak speed of a passive sweep is located on a speed grid and refined by the vertex

@@ -14,8 +14,8 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// The embedded default experiment: modified HMMWV, 7-DOF, Sine road, open loop, the
-/// three linear GPC variants of the report and the ride preset `gpc-ride`, 5 … 80 km/h (README decision 12). `ridectl sweep` with no
-/// arguments runs it.
+/// three linear GPC variants of the report and the ride preset `gpc-ride`, 5 … 80 km/h
+/// (`docs/design.md` §14). `ridectl sweep` with no arguments runs it.
 pub const DEFAULT_EXPERIMENT: &str = include_str!("../experiments/report_sine.toml");
 
 /// Name used in messages for the embedded default.
@@ -183,7 +183,7 @@ impl ControllerKind {
 pub struct VehicleSection {
     /// `"full-car"` (default) or `"quarter-car"`.
     pub model: PlantKind,
-    /// Preset name. Full car: `hmmwv-modified` (default, decision 9), `hmmwv-basic` or
+    /// Preset name. Full car: `hmmwv-modified` (default, `docs/design.md` §9.2), `hmmwv-basic` or
     /// `hmmwv-modified-report` (the modified vehicle with its pitch inertia fitted to the
     /// report's open-loop pitch peak, `docs/vehicle.md`).
     /// Quarter car: `hmmwv-modified-front` (default for the quarter car),
@@ -363,12 +363,12 @@ impl Default for AdaptiveSection {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SweepSection {
-    /// Roads: built-in `sine`, `curb`, `perryman3` (the surrogate, decision 10), `flat`, or
-    /// the `name` of a `[[road]]` table.
+    /// Roads: built-in `sine`, `curb`, `perryman3` (the surrogate, `docs/design.md` §11.4),
+    /// `flat`, or the `name` of a `[[road]]` table.
     pub roads: Vec<String>,
-    /// Vehicle speeds, km/h (default 5 … 80 in steps of 5, decision 12).
+    /// Vehicle speeds, km/h (default 5 … 80 in steps of 5, `docs/design.md` §14).
     pub speeds_kmh: Vec<f64>,
-    /// Controllers; the open loop (`passive`) is always run beside them (decision 12).
+    /// Controllers; the open loop (`passive`) is always run beside them (`docs/design.md` §14).
     pub controllers: Vec<ControllerKind>,
     /// Distance driven per run, m (default 150, report §6).
     pub run_length_m: f64,
@@ -558,7 +558,7 @@ impl Default for RideSection {
     }
 }
 
-/// `[identification]`: the identification experiment of decision 11.
+/// `[identification]`: the identification experiment of `docs/design.md` §12.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct IdentificationSection {
@@ -572,7 +572,7 @@ pub struct IdentificationSection {
     ///
     /// Default 8000 N: on the modified HMMWV driving the Perryman 3 surrogate at 40 km/h
     /// this makes the actuator-driven share of the body response about the size of the
-    /// road-driven share (decision 11), so neither the road (unmeasured in the implicit
+    /// road-driven share (`docs/design.md` §12), so neither the road (unmeasured in the implicit
     /// variant) swamps the actuator's effect nor does the excitation drive the suspension
     /// into its bump stops. `crates/sim/tests/identification.rs` checks it (body acceleration 1.4×, pitch 0.64× the road-driven RMS).
     pub amplitude_n: f64,
@@ -604,7 +604,7 @@ impl Default for IdentificationSection {
     }
 }
 
-/// `[metrics]`: where the ride metrics are taken (README decision 8, `vehicle.md` §5.2).
+/// `[metrics]`: where the ride metrics are taken (`docs/design.md` §13.3–§13.4).
 ///
 /// The ride metrics (absorbed power, ISO 2631 a_w and VDV, the 2.5 g obstacle criterion)
 /// use the floor's vertical acceleration at the driver, `a_z = z̈ − x·θ̈ + y·φ̈` (θ + nose
@@ -678,7 +678,7 @@ pub enum BgpcForm {
     #[default]
     Coefficient,
     /// The coil current of each damper, with the report's bilinear model `u ⊗ y` of
-    /// `gpc.md` §5.1 (kept for the diagnosis: its model cannot represent the damper).
+    /// `docs/design.md` §5.4 (kept for the diagnosis: its model cannot represent the damper).
     Current,
 }
 
@@ -1035,7 +1035,7 @@ impl Experiment {
         hd
     }
 
-    /// Number of sensor channels of the plant kind (decision 6 defaults).
+    /// Number of sensor channels of the plant kind (`docs/design.md` §8 defaults).
     #[must_use]
     pub fn n_sensors(&self) -> usize {
         match self.vehicle.model {

@@ -1,4 +1,4 @@
-//! The identification experiment of decision 11: band-limited white noise on every
+//! The identification experiment of `docs/design.md` §12: band-limited white noise on every
 //! actuator while the passive vehicle drives the identification road; then the ARX fits
 //! the GPC variants are designed from (without the road for the implicit law, with the
 //! road heights under the tires as measured disturbances for explicit and preview).
@@ -22,7 +22,7 @@ use vehicle_dyn::road::WheelInputs;
 
 /// Identification data at the control rate: row k holds the command applied over
 /// `[t_k, t_k+1)` and the outputs and road heights at `t_k+1` (so `y(k)` feels `u(k)`
-/// directly, the β0 term of decision 3).
+/// directly, the β0 term of `docs/design.md` §3.1).
 #[derive(Debug, Clone, PartialEq)]
 pub struct IdData {
     /// Actuator forces, N, `L × n_corners`.
@@ -565,7 +565,7 @@ pub fn read_csv(path: &Path, n_corners: usize, sensors: &[String]) -> Result<IdD
 
 /// Samples of the bGPC identification: at least `identification.samples`, and at least four
 /// times the bilinear model's regressors (its `u ⊗ v` terms make it much larger than the
-/// linear one: 220 regressors for the full car at p = 8, `gpc.md` §5.2).
+/// linear one: 220 regressors for the full car at p = 8, `docs/design.md` §5.4).
 #[must_use]
 pub fn bilinear_samples(e: &Experiment, n_corners: usize, n_sensors: usize) -> usize {
     let (rc, m) = (n_corners, n_sensors + n_corners);
@@ -576,7 +576,7 @@ pub fn bilinear_samples(e: &Experiment, n_corners: usize, n_sensors: usize) -> u
 /// The bGPC identification experiment: the semi-active vehicle (MR dampers instead of the
 /// passive dampers) on the identification road, each coil commanded a random current level
 /// uniform over the damper's range and held over each sample (amplitude-varying, so the
-/// `u ⊗ v` products are not collinear with `u` and `y`, `gpc.md` §5.2). Outputs: the
+/// `u ⊗ v` products are not collinear with `u` and `y`, `docs/design.md` §5.4). Outputs: the
 /// sensors, then the stroke velocity of each corner (the coupling outputs).
 ///
 /// # Errors

@@ -568,7 +568,7 @@ impl Design {
 }
 
 /// Passivity bounds for the constrained law from the MR damper's field-off slope and
-/// controllable force (Bingham-type, `gpc.md` §6), at the wheel of a damper mounted with
+/// controllable force (Bingham-type, `docs/design.md` §7.3), at the wheel of a damper mounted with
 /// motion ratio `r`: slope × r², force × r.
 #[must_use]
 pub fn mr_passivity(damper: &mr_damper::BidirectionalPmDamper, motion_ratio: f64) -> Passivity {

@@ -2,9 +2,9 @@
 //!
 //! An [`Experiment`](config::Experiment) (TOML) names a vehicle, roads, speeds and
 //! controllers. [`Setup`](setup::Setup) prepares what the runs share: the identification
-//! experiment of decision 11 and the GPC designs. [`run::run`] simulates one road × speed ×
-//! controller at the control rate and returns its [`Trace`](trace::Trace); the metrics
-//! module scores it (report eqs 27–32 and the ride metrics of decision 7); [`sweep`]
+//! experiment of `docs/design.md` §12 and the GPC designs. [`run::run`] simulates one road ×
+//! speed × controller at the control rate and returns its [`Trace`](trace::Trace); the metrics
+//! module scores it (report eqs 27–32 and the ride metrics of `docs/design.md` §13); [`sweep`]
 //! runs the grid in parallel, deterministically, and writes the summary tables, the MCAP
 //! log and the SVG plots.
 //!

@@ -1,4 +1,4 @@
-//! The MR damper adapted to vehicle-dyn's per-corner force element (decision 13): the
+//! The MR damper adapted to vehicle-dyn's per-corner force element (`docs/design.md` §9.4): the
 //! damper force follows the instantaneous stroke velocity at every RK4 substep, and the
 //! Dahl hysteresis variable and the coil current are integrated at the same substeps.
 
@@ -15,7 +15,7 @@ const _: () = assert!(ELEMENT_STATES >= 2);
 /// The damper acts along the strut, as the stock damper it replaces: with motion ratio `r`
 /// (strut/wheel, [`MrElement::with_motion_ratio`]) its stroke and stroke velocity are `r`
 /// times the wheel's, and the force at the wheel is `r` times the strut force, so its
-/// damping at the wheel is `r²` times the strut's (the stock dampers' rule, decision 9).
+/// damping at the wheel is `r²` times the strut's (the stock dampers' rule, `docs/design.md` §9.2).
 ///
 /// Element state: `[z, i, 0, 0]` with `z` the damper's Dahl variable (at the strut) and `i`
 /// the coil current in A. The command (current set-point, or power loss) is set between

@@ -30,7 +30,7 @@ use std::path::{Path, PathBuf};
 /// Format tag of `summary.json`.
 pub const SUMMARY_FORMAT: &str = "ridectl.summary";
 
-/// The ride-limited speed of one controller on one road (decision 8).
+/// The ride-limited speed of one controller on one road (`docs/design.md` §13.4).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RideLimitRow {
     /// Road.
@@ -49,7 +49,7 @@ pub struct RideLimitRow {
 }
 
 /// The obstacle-limited speed of one controller on one road: where the peak vertical
-/// acceleration at the driver reaches 2.5 g (NRMM, `vehicle.md` §5.2).
+/// acceleration at the driver reaches 2.5 g (NRMM, `docs/design.md` §13.3).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ObstacleLimitRow {
     /// Road.

@@ -171,11 +171,11 @@ pub const BUILTIN_DESCRIPTIONS: [(&str, &str); 4] = [
     ),
     (
         "curb",
-        "report §5: 0.10 m high from 30 m to 40 m, true steps (decision 10)",
+        "report §5: 0.10 m high from 30 m to 40 m, true steps (docs/design.md §11.1)",
     ),
     (
         "perryman3",
-        "SURROGATE for Perryman 3 (no public profile): seeded two-track ISO 8608 class-E road, w = 2, 0.05–4.5 cycle/m, RMS ≈ 28 mm (decision 10)",
+        "SURROGATE for Perryman 3 (no public profile): seeded two-track ISO 8608 class-E road, w = 2, 0.05–4.5 cycle/m, RMS ≈ 28 mm (docs/design.md §11.4)",
     ),
     ("flat", "zero height everywhere"),
 ];

@@ -1,8 +1,8 @@
 //! One closed-loop run: a road at a constant speed with one controller, for the run length.
 //!
-//! Timing (decision 3): at step k the plant is at `t_k`; the controller sees the outputs and
-//! road heights at `t_k` (its `y(k−1)`, `d(k−1)`) and, with preview, the road heights at
-//! `t_k+1 … t_k+hd` (its `d(k … k+hd−1)`), and its command is held over `[t_k, t_k+1)`.
+//! Timing (`docs/design.md` §3.2): at step k the plant is at `t_k`; the controller sees the
+//! outputs and road heights at `t_k` (its `y(k−1)`, `d(k−1)`) and, with preview, the road
+//! heights at `t_k+1 … t_k+hd` (its `d(k … k+hd−1)`), and its command is held over `[t_k, t_k+1)`.
 //! This is the alignment of the identification data (see [`crate::identification`]).
 
 use crate::config::{ActuatorKind, ControllerKind};
@@ -422,8 +422,8 @@ pub(crate) fn body_accel_checked(p: &dyn Plant, run: &str, t0: f64) -> Result<f6
 }
 
 /// Records the body at a step's end: the outputs, the CG acceleration, the floor at the
-/// driver (decision 8: z̈ − x θ̈ + y φ̈; the quarter car has no pitch or roll, so there it is
-/// the sprung mass's acceleration) and the attitude. Shared by every loop that fills a
+/// driver (`docs/design.md` §13.4: z̈ − x θ̈ + y φ̈; the quarter car has no pitch or roll, so
+/// there it is the sprung mass's acceleration) and the attitude. Shared by every loop that fills a
 /// trace, so all are scored alike.
 pub(crate) fn record_body(
     rec: &mut crate::trace::StepMut<'_>,

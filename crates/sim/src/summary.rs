@@ -21,7 +21,8 @@ pub fn fmt_speed(kmh: f64) -> String {
 ///
 /// Units are in the field names; `j_*` are the report's eqs 27–29 (run means of the
 /// 1 Hz low-passed squared signals), `j_y_hat` eq 30, `e_force_per_n` / `e_power_per_w`
-/// eqs 31–32 with the RMS values (decision 7). Effectiveness is empty for the open loop.
+/// eqs 31–32 with the RMS values (`docs/design.md` §13.1). Effectiveness is empty for the open
+/// loop.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SummaryRow {
     /// Road name.

@@ -1,5 +1,5 @@
-//! Speed sweeps: roads × speeds × controllers with the open loop beside each (decision 12),
-//! in parallel with rayon and byte-identical whatever the thread count.
+//! Speed sweeps: roads × speeds × controllers with the open loop beside each
+//! (`docs/design.md` §14), in parallel with rayon and byte-identical whatever the thread count.
 //!
 //! The unit of work is a *group*: one road at one speed, every controller of the
 //! experiment run on it (the open loop first, since the others are normalised by it).

@@ -118,7 +118,7 @@ pub struct Vehicle {
     pub params: VehicleParams,
     /// Integration settings.
     pub integrator: Integrator,
-    /// Sensor channels of the controllers (decision 6).
+    /// Sensor channels of the controllers (`docs/design.md` §8).
     pub sensors: SensorModel,
     /// Sensor channels of the ride preset `gpc-ride` (SI body accelerations, then the
     /// suspension strokes).

@@ -1,4 +1,4 @@
-//! The identification experiment of decision 11: the default excitation amplitude makes
+//! The identification experiment of `docs/design.md` §12: the default excitation amplitude makes
 //! the actuator-driven response the same order as the road-driven one, and the models
 //! identified from it predict the experiment's own outputs.
 
@@ -57,6 +57,6 @@ fn identified_models_fit_their_data_and_road_information_helps() {
             fi[j]
         );
     }
-    // The report's explicit/preview model size (gpc.md §2.2).
+    // The report's explicit/preview model size (docs/design.md §5.2).
     assert_eq!(m.with_disturbance.fit_report().unwrap().n_regressors, 96);
 }

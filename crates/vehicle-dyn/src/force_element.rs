@@ -1,4 +1,4 @@
-//! The per-corner force element of decision 13: a force law evaluated at every RK4 substep
+//! The per-corner force element of docs/design.md §9.4: a force law evaluated at every RK4 substep
 //! from the instantaneous stroke and stroke velocity, with its own internal state integrated
 //! at the same substeps.
 

@@ -1,4 +1,4 @@
-//! The 7-DOF full vehicle of vehicle.md §1.2 (ISO 8855 axes, small angles).
+//! The 7-DOF full vehicle of docs/design.md §9.1 (ISO 8855 axes, small angles).
 
 use crate::corner::{CornerModel, CornerModels4};
 use crate::error::{ParamError, SensorError, StepError};

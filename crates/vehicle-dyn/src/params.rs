@@ -1,7 +1,7 @@
 //! Vehicle parameter sets (serde / TOML) and the embedded presets.
 //!
-//! Spring and damper rates are given at the strut with a motion ratio (decision 9: wheel
-//! rate = strut rate × motion ratio²); travel limits and bump stops are given at the wheel.
+//! Spring and damper rates are given at the strut with a motion ratio (docs/design.md §9.2:
+//! wheel rate = strut rate × motion ratio²); travel limits and bump stops are given at the wheel.
 //! Every preset file in `presets/` names the source of each value in a comment.
 
 use crate::GRAVITY_MPS2;
@@ -169,22 +169,22 @@ impl QuarterCarParams {
             _ => return None,
         })
     }
-    /// HMMWV modified, front corner (vehicle.md §2): 1250 / 100 kg, 60 kN/m, 3.6 kN·s/m at
+    /// HMMWV modified, front corner (docs/design.md §9.3): 1250 / 100 kg, 60 kN/m, 3.6 kN·s/m at
     /// the wheel.
     pub fn hmmwv_modified_front() -> Self {
         Self::from_toml_str(QC_HMMWV_MOD_FRONT, "quarter_hmmwv_modified_front.toml")
             .expect("embedded preset is valid")
     }
-    /// HMMWV modified, rear corner (vehicle.md §2): 1250 / 100 kg, 96 kN/m, 7.2 kN·s/m.
+    /// HMMWV modified, rear corner (docs/design.md §9.3): 1250 / 100 kg, 96 kN/m, 7.2 kN·s/m.
     pub fn hmmwv_modified_rear() -> Self {
         Self::from_toml_str(QC_HMMWV_MOD_REAR, "quarter_hmmwv_modified_rear.toml")
             .expect("embedded preset is valid")
     }
-    /// The ASTR 2-DOF test rig (vehicle.md §2): 250 / 35 kg.
+    /// The ASTR 2-DOF test rig (docs/design.md §9.3): 250 / 35 kg.
     pub fn astr_rig() -> Self {
         Self::from_toml_str(QC_ASTR_RIG, "quarter_astr_rig.toml").expect("embedded preset is valid")
     }
-    /// MathWorks "Robust Control of Active Suspension" example (vehicle.md §2): 300 / 60 kg.
+    /// MathWorks "Robust Control of Active Suspension" example (docs/design.md §9.3): 300 / 60 kg.
     pub fn mathworks() -> Self {
         Self::from_toml_str(QC_MATHWORKS, "quarter_mathworks.toml")
             .expect("embedded preset is valid")
@@ -285,11 +285,11 @@ impl FullCarParams {
             _ => return None,
         })
     }
-    /// HMMWV with the report's basic suspension (decision 9, seed Table 1).
+    /// HMMWV with the report's basic suspension (docs/design.md §9.2, seed Table 1).
     pub fn hmmwv_basic() -> Self {
         Self::from_toml_str(FC_HMMWV_BASIC, "hmmwv_basic.toml").expect("embedded preset is valid")
     }
-    /// HMMWV with the report's modified suspension (decision 9; the default vehicle).
+    /// HMMWV with the report's modified suspension (docs/design.md §9.2; the default vehicle).
     pub fn hmmwv_modified() -> Self {
         Self::from_toml_str(FC_HMMWV_MOD, "hmmwv_modified.toml").expect("embedded preset is valid")
     }

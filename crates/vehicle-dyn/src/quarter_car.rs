@@ -1,4 +1,4 @@
-//! The 2-DOF quarter car of vehicle.md §2.
+//! The 2-DOF quarter car of docs/design.md §9.3.
 
 use crate::corner::CornerModel;
 use crate::error::{ParamError, SensorError, StepError};

@@ -1,4 +1,4 @@
-//! Sensor models (decision 6): which quantities are measured and in what units.
+//! Sensor models (docs/design.md §8): which quantities are measured and in what units.
 
 use crate::GRAVITY_MPS2;
 use crate::error::SensorError;
@@ -43,8 +43,8 @@ pub struct SensorModel {
 }
 
 impl Default for SensorModel {
-    /// Decision 6 (report Table 2, TruckSim units): body vertical acceleration at the CG in
-    /// g, pitch angle in degrees and roll angle in degrees.
+    /// The default of docs/design.md §8 (report Table 2, TruckSim units): body vertical
+    /// acceleration at the CG in g, pitch angle in degrees and roll angle in degrees.
     fn default() -> Self {
         let deg = 180.0 / std::f64::consts::PI;
         Self {

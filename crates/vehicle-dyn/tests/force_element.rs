@@ -1,4 +1,4 @@
-//! Force elements (decision 13): evaluated at every substep, internal state integrated.
+//! Force elements (docs/design.md §9.4): evaluated at every substep, internal state integrated.
 
 use vehicle_dyn::road::{SineRoad, WheelInputs};
 use vehicle_dyn::{

@@ -28,7 +28,7 @@ fn coherence_function_matches_the_integral_and_the_spec_table() {
         let g = isotropic_coherence(n, b);
         let x = 2.0 * std::f64::consts::PI * n * b;
         let exact = x_k1(x);
-        println!("n = {n}: γ = {g:.6}, integral {exact:.6}, vehicle.md table {table}");
+        println!("n = {n}: γ = {g:.6}, integral {exact:.6}, design.md §11.2 table {table}");
         assert!((g - exact).abs() <= 2e-6, "{g} vs {exact}");
         // The table is rounded to two decimals (0.02 cycle/m gives 0.9448, listed as 0.95).
         assert!((g - table).abs() <= 0.006);

@@ -107,7 +107,7 @@ fn full_car_undamped_modes_match_eig_of_m_inverse_k() {
         }
         let car = FullCar::new(&p, Integrator::default()).unwrap();
         let modes = car.linearize(&SensorModel::default()).unwrap().modes();
-        // Independent M and K in q = [z, θ, φ, z_u1..4] (vehicle.md §1.2).
+        // Independent M and K in q = [z, θ, φ, z_u1..4] (docs/design.md §9.1).
         let (a, b) = (p.cg_to_front_axle_m, p.cg_to_rear_axle_m);
         let (tf, tr) = (p.track_front_m, p.track_rear_m);
         let xs = [a, a, -b, -b];

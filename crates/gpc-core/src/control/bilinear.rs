@@ -1,4 +1,4 @@
-//! Bilinear GPC (bGPC, `gpc.md` §5, README decision 5): the prediction is polynomial in the
+//! Bilinear GPC (bGPC, `docs/design.md` §7.4): the prediction is polynomial in the
 //! future commands, solved each step by Gauss–Newton (default) or with frozen coupling.
 
 use super::controller::{History, check_signal};
@@ -22,13 +22,13 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum BilinearMethod {
-    /// Gauss–Newton on the exact polynomial prediction (`gpc.md` §5.4 c), warm-started
+    /// Gauss–Newton on the exact polynomial prediction (`docs/design.md` §7.4 c), warm-started
     /// from the previous solution shifted by one step. The default.
     #[default]
     GaussNewton,
-    /// Frozen coupling (`gpc.md` §5.4 a): the future outputs inside `w_f` are replaced by
+    /// Frozen coupling (`docs/design.md` §7.4 a): the future outputs inside `w_f` are replaced by
     /// the previous step's prediction shifted (at the first step, `y(t−1)` held), which
-    /// makes the law linear; `fixed_point_iterations > 0` repeats it (§5.4 b).
+    /// makes the law linear; `fixed_point_iterations > 0` repeats it (§7.4 b).
     FrozenCoupling {
         /// Extra passes `ŷ ← y_f(u_f)` (0: plain frozen coupling).
         fixed_point_iterations: usize,
@@ -50,7 +50,7 @@ pub struct BilinearSettings {
     pub gpc: GpcSettings,
     /// Solution method. Default Gauss–Newton.
     pub method: BilinearMethod,
-    /// Iteration cap. Default 5 (`gpc.md` §5.4 c).
+    /// Iteration cap. Default 5 (`docs/design.md` §7.4 c).
     pub max_iterations: usize,
     /// Convergence: the iteration stops when `‖δu_f‖ ≤ tolerance·(1 + ‖u_f‖)` or the cost
     /// falls by less than `tolerance²` relative. Default `1e-4`: Gauss–Newton converges
@@ -88,9 +88,9 @@ pub enum BilinearStatus {
     WarmUp,
 }
 
-/// A bilinear GPC controller (`gpc.md` §5), `step` allocation-free.
+/// A bilinear GPC controller (`docs/design.md` §7.4), `step` allocation-free.
 ///
-/// With all `η = 0` it reproduces linear GPC exactly (README decision 5).
+/// With all `η = 0` it reproduces linear GPC exactly (`docs/design.md` §7.4).
 #[derive(Debug, Clone)]
 pub struct BilinearGpc {
     settings: BilinearSettings,
@@ -225,7 +225,7 @@ impl BilinearGpc {
         block_index(&self.pm.horizons, j)
     }
 
-    /// `y_f(u)` by forward substitution (`gpc.md` §5.3), storing the products in `w_f`:
+    /// `y_f(u)` by forward substitution (`docs/design.md` §6.4), storing the products in `w_f`:
     /// once `y(t+j)` is final, `w(t+j)` follows and feeds the later rows through the
     /// columns of `T_w` (column-oriented, so every access is a contiguous slice).
     fn predict(&mut self, use_try: bool) {

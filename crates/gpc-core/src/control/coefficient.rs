@@ -6,7 +6,7 @@
 //! the stroke velocity, the product the damper force. The model from the product to the
 //! outputs is linear (an ARX identified with the realised force as its input), so the
 //! prediction over the horizon is bilinear in `c` and the predicted `y_c`. It is solved by
-//! frozen coupling with fixed-point passes (`gpc.md` §5.4 a, b): the coupling outputs are
+//! frozen coupling with fixed-point passes (`docs/design.md` §7.4 a, b): the coupling outputs are
 //! taken from the last prediction, the problem in `c` is then a box-constrained QP (the
 //! semi-active bounds `c_off ≤ c ≤ c_off + f_controllable/|y_c|` are a box in `c`), solved
 //! by the dual active-set method, and the outputs are re-predicted from its solution.
@@ -45,8 +45,8 @@ pub struct CoefficientSettings {
     /// `mode` is ignored.
     pub bounds: Passivity,
     /// Solve–re-predict passes per step. Default 1: frozen coupling at the last step's
-    /// plan shifted by one sample (`gpc.md` §5.4 a), warm-started across steps as in a
-    /// real-time iteration. More passes re-linearise at this step's own plan (§5.4 b); on
+    /// plan shifted by one sample (`docs/design.md` §7.4 a), warm-started across steps as in a
+    /// real-time iteration. More passes re-linearise at this step's own plan (§7.4 b); on
     /// the damper they do not converge (`docs/semi-active.md` §7), so a fixed count is
     /// run rather than a tolerance.
     pub passes: usize,

@@ -1,4 +1,4 @@
-//! Constrained GPC (`gpc.md` §6): the receding-horizon problem as a QP solved with
+//! Constrained GPC (`docs/design.md` §7.3): the receding-horizon problem as a QP solved with
 //! Clarabel, with actuator box limits, optional rate limits and optional semi-active
 //! passivity; plain clipping of the unconstrained command is kept as the cheap comparison.
 
@@ -20,7 +20,7 @@ use serde::{Deserialize, Serialize};
 pub enum PassivityMode {
     /// Only the applied move `u(t)` is sign-constrained (from the measured stroke
     /// velocity); later moves get the box limits only. Always feasible when
-    /// `F_lo ≤ u_max` (`gpc.md` §6, the robust default).
+    /// `F_lo ≤ u_max` (`docs/design.md` §7.3, the robust default).
     FirstMove,
     /// Every move is sign-constrained, the signs of the later ones from the predicted
     /// stroke velocities, re-predicted from each solution (sequential convex programming).
@@ -34,7 +34,7 @@ pub enum PassivityMode {
 }
 
 /// Force bounds of a semi-active damper commanded by force, `F·v ≤ 0` and
-/// `c_off·|v| ≤ |F| ≤ c_off·|v| + f_controllable` (`gpc.md` §6, Bingham-type bounds).
+/// `c_off·|v| ≤ |F| ≤ c_off·|v| + f_controllable` (`docs/design.md` §7.3, Bingham-type bounds).
 ///
 /// Sign convention: `F > 0` extends the damper, `v` is the extension rate.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -103,7 +103,7 @@ pub enum StepStatus {
 
 /// A GPC controller running the receding-horizon law of [`GpcGains`].
 ///
-/// Timing (README decision 3): at step `t` it takes `y(t−1)`, `d(t−1)` and, for preview,
+/// Timing (`docs/design.md` §3.1): at step `t` it takes `y(t−1)`, `d(t−1)` and, for preview,
 /// `d(t … t+h_d−1)`, and returns `u(t)` to be held over `[t, t+1)`. `u(t−1)` is its own
 /// previous command unless [`GpcController::set_applied`] says what was really applied
 /// (after actuator saturation, say). `step` allocates nothing and never panics.
@@ -123,7 +123,7 @@ pub enum StepStatus {
 /// c.step(&[0.2], &[], &[])?;            // y(t−2) = 0.2, u(t−2) = 0 (command 0 is overridden:)
 /// c.set_applied(&[1.0])?;               // u(t−1) = 1
 /// let u = c.step(&[1.0], &[], &[])?[0]; // y(t−1) = 1
-/// assert!((u + 2.287401).abs() < 1e-6); // gpc.md §4.6
+/// assert!((u + 2.287401).abs() < 1e-6); // docs/design.md §15.2
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Debug, Clone)]

@@ -1,5 +1,5 @@
 //! The unconstrained GPC law: `u_f = K (B u_p + A y_p + G d_p + Γ d_f)` with
-//! `K = −(TᵀQT + R)⁻¹ TᵀQ` (`gpc.md` §4).
+//! `K = −(TᵀQT + R)⁻¹ TᵀQ` (`docs/design.md` §7.1).
 
 use super::prediction::BeyondControlHorizon;
 use super::prediction::PredictionMatrices;
@@ -9,7 +9,7 @@ use crate::model::ArxModel;
 use faer::Mat;
 use faer::linalg::solvers::SolveLstsq;
 
-/// The designed gains of a GPC controller in receding-horizon ARX form (`gpc.md` §4.3):
+/// The designed gains of a GPC controller in receding-horizon ARX form (`docs/design.md` §7.1):
 ///
 /// `u(t) = α_c y_p + β_c u_p + γ_c d_p + δ_c d_f`
 ///
@@ -207,7 +207,7 @@ impl GpcGains {
     /// let s = GpcSettings::default().variant(Variant::Implicit).horizons(3, 3, 0)
     ///     .q1(Weight::Scalar(1.0)).r1_scalar(0.1);
     /// let g = GpcGains::new(&model, &s)?;
-    /// assert!((g.k[(0, 0)] + 0.332361).abs() < 1e-6); // gpc.md §4.6
+    /// assert!((g.k[(0, 0)] + 0.332361).abs() < 1e-6); // docs/design.md §15.2
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     ///

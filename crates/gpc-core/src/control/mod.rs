@@ -1,4 +1,4 @@
-//! Generalized predictive control from an identified ARX model (`gpc.md` §3–§6).
+//! Generalized predictive control from an identified ARX model (`docs/design.md` §6–§7).
 
 mod design;
 mod prediction;

@@ -1,11 +1,11 @@
-//! Multistep prediction matrices of an ARX model (`gpc.md` §3 and §5.3).
+//! Multistep prediction matrices of an ARX model (`docs/design.md` §6).
 
 use crate::error::ControlError;
 use crate::model::ArxModel;
 use faer::Mat;
 use serde::{Deserialize, Serialize};
 
-/// What the future commands do beyond the control horizon `h_c` (`gpc.md` §4.2).
+/// What the future commands do beyond the control horizon `h_c` (`docs/design.md` §6.3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum BeyondControlHorizon {
@@ -68,7 +68,7 @@ impl Horizons {
 }
 
 /// The prediction `y_f = T u_f + T_w w_f + Γ d_f + B u_p + A y_p + G d_p + B_w w_p` with
-/// every stacked vector oldest first (`gpc.md` §1): `y_f = [y(t); …; y(t+h_p−1)]`,
+/// every stacked vector oldest first (`docs/design.md` §2.2): `y_f = [y(t); …; y(t+h_p−1)]`,
 /// `u_f = [u(t); …; u(t+h_c−1)]`, `d_f = [d(t); …; d(t+h_d−1)]`,
 /// `u_p = [u(t−p); …; u(t−1)]` and alike for `y_p`, `d_p`, `w_p`; `w_f` spans `h_p` samples.
 #[derive(Debug, Clone, PartialEq)]
@@ -93,7 +93,7 @@ pub struct PredictionMatrices {
 }
 
 impl PredictionMatrices {
-    /// Builds the matrices by the recursion of `gpc.md` §3.1: for `j ≥ 1`,
+    /// Builds the matrices by the recursion of `docs/design.md` §6.1: for `j ≥ 1`,
     /// `Xᵢ^(j) = α₁^(j−1) Xᵢ + X_{i+1}^(j−1)` for every coefficient family `X ∈ {α, β, γ, η}`,
     /// with `α₁^(j−1)` multiplying from the left.
     ///
@@ -109,7 +109,7 @@ impl PredictionMatrices {
     /// })?;
     /// let h = Horizons { prediction: 3, control: 3, preview: 3, beyond_control: BeyondControlHorizon::Zero };
     /// let pm = PredictionMatrices::new(&model, h)?;
-    /// assert!((pm.t[(2, 0)] - 2.525).abs() < 1e-12); // gpc.md §3.3
+    /// assert!((pm.t[(2, 0)] - 2.525).abs() < 1e-12); // docs/design.md §15.1
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     ///

@@ -5,7 +5,7 @@ use crate::error::ControlError;
 use faer::{Mat, Side};
 use serde::{Deserialize, Serialize};
 
-/// Which disturbance information the controller uses (`gpc.md` §3.2, §4.5).
+/// Which disturbance information the controller uses (`docs/design.md` §6.2, §7.2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Variant {

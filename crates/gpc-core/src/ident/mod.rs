@@ -1,5 +1,5 @@
 //! Identification of ARX / observer Markov parameter models by least squares
-//! (`gpc.md` §2, README decisions 1 and 4).
+//! (`docs/design.md` §5, in particular §5.1 and §5.3).
 
 pub(crate) mod data;
 mod scratch;
@@ -26,7 +26,7 @@ use spec::Layout;
 /// ```
 /// use faer::Mat;
 /// use gpc_core::{identify, ArxSpec, Experiment};
-/// // The identification oracle of gpc.md §3.3.
+/// // The identification oracle of docs/design.md §15.1.
 /// let u = Mat::from_fn(7, 1, |k, _| [1.0, -1.0, 2.0, 0.0, 1.0, -2.0, 1.0][k]);
 /// let y = Mat::from_fn(7, 1, |k, _| [0.5, 1.25, 1.775, 3.5375, 5.06375, 5.119375, 2.8844375][k]);
 /// let model = identify(&ArxSpec::new(2, 1, 1), &[Experiment::new(u.as_ref(), y.as_ref())])?;

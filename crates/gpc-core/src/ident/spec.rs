@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 pub enum LstsqMethod {
     /// Gram (normal-equation) fast path with iterative refinement when the condition
     /// estimate shows it meets the QR-grade bound, otherwise column-pivoted QR
-    /// (README decision 4).
+    /// (`docs/design.md` §5.3).
     #[default]
     Auto,
     /// Always column-pivoted QR (with a complete orthogonal decomposition when rank-deficient).
@@ -35,7 +35,7 @@ pub enum SolverUsed {
 
 /// The ARX structure to identify and the numerical options.
 ///
-/// The model is (`gpc.md` §2.1, §2.2, §5.1)
+/// The model is (`docs/design.md` §5.1, §5.4)
 ///
 /// `y(t) = Σᵢ₌₁..ₚ αᵢ y(t−i) + Σᵢ₌₀..ₚ βᵢ u(t−i) + Σᵢ₌₀..ₚ γᵢ d(t−i) + Σᵢ₌₁..ₚ ηᵢ w(t−i)`,
 /// with `w = u ⊗ y_c` (numpy.kron order: `[u₀·y_c; u₁·y_c; …]`) over the coupling outputs
@@ -57,14 +57,14 @@ pub struct ArxSpec {
     /// Whether `β₀` (direct feed-through of `u(t)` to `y(t)`) is estimated. Default `true`.
     pub direct_control: bool,
     /// Whether `γ₀` (direct feed-through of `d(t)` to `y(t)`) is estimated. Default `true`
-    /// (README decision 1).
+    /// (`docs/design.md` §5.1).
     pub direct_disturbance: bool,
     /// Outputs coupled with the controls in the bilinear terms `w = u ⊗ y_c`; empty for a
     /// linear model. Default empty.
     pub bilinear_outputs: Vec<usize>,
     /// Ridge weight `λ ≥ 0`, dimensionless: the solved problem is
     /// `min ‖Y − ΘV‖² + λ·N·‖Θ̃‖²` on the internally scaled channels, with `N` the number
-    /// of regression windows. Default `0` (README decision 4: never a silent default).
+    /// of regression windows. Default `0` (`docs/design.md` §5.3: never a silent default).
     pub ridge: f64,
     /// Fit an intercept by centring every regressor and target over the regression windows.
     /// The intercept is kept as the model's `offset`. Default `false` (the report's signals
@@ -96,7 +96,7 @@ impl ArxSpec {
     /// ```
     /// use gpc_core::ArxSpec;
     /// let spec = ArxSpec::new(8, 3, 4).disturbances(4);
-    /// assert_eq!(spec.n_regressors(), 96); // the report's explicit model (gpc.md §2.2)
+    /// assert_eq!(spec.n_regressors(), 96); // the report's explicit model (docs/design.md §5.2)
     /// ```
     #[must_use]
     pub fn new(order: usize, n_outputs: usize, n_controls: usize) -> Self {
@@ -138,7 +138,7 @@ impl ArxSpec {
         self
     }
 
-    /// Makes the model bilinear with the given coupling outputs (`S_c` of `gpc.md` §5.1).
+    /// Makes the model bilinear with the given coupling outputs (`S_c` of `docs/design.md` §5.4).
     #[must_use]
     pub fn bilinear(mut self, coupling_outputs: Vec<usize>) -> Self {
         self.bilinear_outputs = coupling_outputs;
@@ -271,7 +271,7 @@ pub(crate) struct Layout {
     pub coupling: Vec<usize>,
     /// channels per time slot
     pub nc: usize,
-    /// extended index of every regressor, in the order of `V`'s rows (gpc.md §2.2 / §5.2)
+    /// extended index of every regressor, in the order of `V`'s rows (docs/design.md §5.2)
     pub regressors: Vec<usize>,
     /// extended index of every target (y(k))
     pub targets: Vec<usize>,

@@ -1,10 +1,10 @@
 //! Digital Butterworth low-pass as a cascade of second-order sections.
 //!
 //! The report smooths its squared objectives with "a fourth-order digital low-pass Butterworth
-//! filter with a cutoff frequency of 1 Hz" (`gpc.md` §7). We design it exactly as scipy's
-//! `butter(N, fc, fs=fs, output='sos')` does — analog prototype poles, cutoff pre-warped so the
-//! −3 dB point lands on `fc`, bilinear transform, poles paired into sections ordered as
-//! `zpk2sos` orders them, overall gain in the first section — and run it like `sosfilt`
+//! filter with a cutoff frequency of 1 Hz" (`docs/design.md` §13.1). We design it exactly as
+//! scipy's `butter(N, fc, fs=fs, output='sos')` does — analog prototype poles, cutoff
+//! pre-warped so the −3 dB point lands on `fc`, bilinear transform, poles paired into sections
+//! ordered as `zpk2sos` orders them, overall gain in the first section — and run it like `sosfilt`
 //! (transposed direct form II from zero state), so a run's objectives can be reproduced in
 //! Python to rounding.
 

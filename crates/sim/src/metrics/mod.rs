@@ -1,5 +1,4 @@
-//! Ride and control metrics of one simulated run (spec README decisions 7 and 8, `gpc.md` §7,
-//! `vehicle.md` §5).
+//! Ride and control metrics of one simulated run (`docs/design.md` §13).
 //!
 //! - [`butterworth`]: the 4th-order 1 Hz Butterworth low-pass that smooths the report's squared
 //!   objectives, designed and applied like scipy's `butter(..., output='sos')` + `sosfilt`, so

@@ -1,15 +1,15 @@
-//! Ride-limited speed (README decision 8): the speed at which the driver's vertical absorbed
+//! Ride-limited speed (`docs/design.md` §13.4): the speed at which the driver's vertical absorbed
 //! power reaches the Army's 6 W limit, read off a speed sweep. It makes the programme goal "10 %
 //! more off-road speed" measurable per controller and road.
 
 use super::{MetricsError, check_finite};
 
-/// The NRMM ride limit, W of vertical absorbed power (`vehicle.md` §5.2): the level a driver
+/// The NRMM ride limit, W of vertical absorbed power (`docs/design.md` §13.3): the level a driver
 /// tolerates for a sustained run, hence the usual `limit_w`.
 pub const ABSORBED_POWER_LIMIT_W: f64 = 6.0;
 
 /// The NRMM obstacle limit: 2.5 g peak vertical acceleration at the driver, m/s²
-/// (`vehicle.md` §5.2; g = 9.80665 m/s²).
+/// (`docs/design.md` §13.3; g = 9.80665 m/s²).
 pub const OBSTACLE_ACCEL_LIMIT_MPS2: f64 = 2.5 * 9.806_65;
 
 /// Where a swept absorbed-power curve reaches the limit.

@@ -1,4 +1,4 @@
-//! Every metric of one run (spec README decision 7, report eqs 27–32, `gpc.md` §7) and the
+//! Every metric of one run (report eqs 27–32, `docs/design.md` §13.1) and the
 //! closed-/open-loop normalisation.
 //!
 //! A run is 150 m at constant speed; its signals are sampled at the control rate fs = 1/Δt and
@@ -13,7 +13,7 @@ use super::weighting::{absorbed_power, wk_metrics};
 use super::{MetricsError, check_finite};
 
 /// The report's output weights Q1 = diag(50, 10, 1) for (CG vertical acceleration in g, pitch
-/// in deg, roll in deg) (report Table 2, README decision 6); the default `q1_diag`.
+/// in deg, roll in deg) (report Table 2, `docs/design.md` §8); the default `q1_diag`.
 pub const REPORT_Q1_DIAG: [f64; 3] = [50.0, 10.0, 1.0];
 
 /// Order of the objectives' smoothing filter ℒ ("fourth-order digital low-pass Butterworth").
@@ -51,7 +51,7 @@ pub struct RunSignals<'a> {
     pub body_accel_mps2: &'a [f64],
     /// N vertical floor acceleration at the driver's point, m/s² ([`point_vertical_accel_mps2`];
     /// the CG acceleration on a quarter car). Drives a_w, VDV, absorbed power and the 2.5 g
-    /// peak, for want of a seat model (`vehicle.md` §5.2, tag \[A\]; README decision 8).
+    /// peak, for want of a seat model (`docs/design.md` §13.3, tag \[A\], and §13.4).
     pub driver_accel_mps2: &'a [f64],
     /// N × `n_corners` bump-/rebound-stop force per corner, N (0 off the stops).
     pub stop_force_n: &'a [f64],
@@ -200,7 +200,7 @@ fn check_len(
     }
 }
 
-/// Computes every metric of one run (README decision 7) from its logged signals.
+/// Computes every metric of one run (`docs/design.md` §13.1) from its logged signals.
 ///
 /// The three objectives share one pass with one ℒ per objective, each from zero state; a_w,
 /// VDV and absorbed power filter `body_accel_mps2` at the same fs = 1/Δt (Wk without Hl at
@@ -355,8 +355,8 @@ pub fn run_metrics(s: &RunSignals<'_>) -> Result<RunMetrics, MetricsError> {
 /// Normalises a closed-loop run by the open-loop run at the same speed and road (eqs 30–32).
 ///
 /// Ĵ_y is a ratio of run averages. E_F and E_P divide the fractional reduction 1 − Ĵ_y by the
-/// **RMS** values √J̄_F and √J̄_P of the closed-loop run (README decision 7, which overrides the
-/// mean-square J̄ of `gpc.md` §7's table), so they come out per N and per W. Open loop has no
+/// **RMS** values √J̄_F and √J̄_P of the closed-loop run (`docs/design.md` §13.1, not the
+/// mean squares J̄), so they come out per N and per W. Open loop has no
 /// actuator force, so force and power are never normalised by it; a run with zero force or
 /// power (the open loop itself) has no effectiveness (`None`), rather than an infinite or NaN
 /// one.

@@ -1,5 +1,5 @@
 //! Human-response weightings: ISO 2631-1 Wk (vertical) and the vertical absorbed-power filter
-//! (Army 6 W criterion), from `vehicle.md` §5.
+//! (Army 6 W criterion), from `docs/design.md` §13.2–§13.3.
 //!
 //! Both are continuous-time filters. We discretise them by Tustin (bilinear) at whatever rate
 //! the acceleration is sampled — normally the 100 Hz control rate, because that is what the
@@ -23,7 +23,7 @@ pub const FT_PER_M: f64 = 3.280_839_895;
 /// Standard gravity, m/s², for quoting accelerations in g (the absorbed-power table's unit).
 pub const STANDARD_GRAVITY_MPS2: f64 = 9.806_65;
 
-/// ISO 2631-1 Wk, Annex A (`vehicle.md` §5.1): high-pass corner f1, Hz.
+/// ISO 2631-1 Wk, Annex A (`docs/design.md` §13.2): high-pass corner f1, Hz.
 const WK_F1: f64 = 0.4;
 /// Band-limiting low-pass corner f2, Hz.
 const WK_F2: f64 = 100.0;
@@ -38,7 +38,8 @@ const WK_Q5: f64 = 0.91;
 const WK_F6: f64 = 3.35;
 const WK_Q6: f64 = 0.91;
 
-/// Absorbed power (`vehicle.md` §5.2): H_AP(s) = 14.5·s·(s + 44) / ((s + 63)(s² + 24 s + 750)).
+/// Absorbed power (`docs/design.md` §13.3):
+/// H_AP(s) = 14.5·s·(s + 44) / ((s + 63)(s² + 24 s + 750)).
 const AP_GAIN: f64 = 14.5;
 const AP_ZERO_RAD_S: f64 = 44.0;
 const AP_POLE_RAD_S: f64 = 63.0;
@@ -105,12 +106,12 @@ fn discretise(
 /// m/s², as a biquad cascade for `sample_rate_hz`.
 ///
 /// Factors Hh (0.4 Hz high-pass), Hl (100 Hz low-pass), Ht (12.5 Hz acceleration–velocity
-/// transition) and Hs (2.37→3.35 Hz upward step) per `vehicle.md` §5.1, pre-warped at 0.4 Hz,
+/// transition) and Hs (2.37→3.35 Hz upward step) per `docs/design.md` §13.2, pre-warped at 0.4 Hz,
 /// 100 Hz, 12.5 Hz and √(2.37·3.35) ≈ 2.82 Hz (the centre of the step) respectively.
 ///
 /// At `sample_rate_hz ≤ 200` Hz (2·f2) Hl lies at or above Nyquist and cannot be represented,
-/// so it is dropped, as `vehicle.md` §5.1 allows ("drop Hl \[A\]"): it only band-limits above the
-/// range a 100 Hz simulation resolves (|Hl| > 0.9999 up to 10 Hz).
+/// so it is dropped, as `docs/design.md` §13.2 allows ("dropped \[A\]"): it only band-limits
+/// above the range a 100 Hz simulation resolves (|Hl| > 0.9999 up to 10 Hz).
 ///
 /// # Errors
 /// [`MetricsError::InvalidSampleRate`]; [`MetricsError::SampleRateTooLow`] at or below 25 Hz,
@@ -261,7 +262,7 @@ mod tests {
         Complex::new(0.0, 2.0 * PI * f)
     }
 
-    /// Analog Wk including Hl, straight from the formulas of `vehicle.md` §5.1.
+    /// Analog Wk including Hl, straight from the formulas of `docs/design.md` §13.2.
     fn wk_analog(f: f64) -> f64 {
         let s = js(f);
         let one = Complex::new(1.0, 0.0);

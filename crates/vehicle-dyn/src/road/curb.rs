@@ -1,4 +1,4 @@
-//! The report's curb (vehicle.md §1.2, decision 10).
+//! The report's curb (docs/design.md §11.1).
 
 use super::{RoadProfile, Track};
 
@@ -14,7 +14,7 @@ pub struct CurbRoad {
     pub start_m: f64,
     /// End of the curb, m.
     pub end_m: f64,
-    /// Optional tire-envelope moving-average length, m (vehicle.md suggests ≈ 0.25 m).
+    /// Optional tire-envelope moving-average length, m (docs/design.md §11.1 suggests ≈ 0.25 m).
     pub envelope_length_m: Option<f64>,
 }
 

@@ -1,5 +1,5 @@
 //! ISO 8608 random roads: seeded two-track sinusoid superposition with isotropic
-//! left/right coherence (vehicle.md §4.2–§4.3).
+//! left/right coherence (docs/design.md §11.2–§11.3).
 
 use super::TabulatedRoad;
 use crate::error::RoadError;
@@ -95,7 +95,7 @@ pub struct Iso8608Params {
 }
 
 impl Iso8608Params {
-    /// A class road of `length_m` with the vehicle.md §4.2 band 0.011–2.83 cycle/m, 0.05 m
+    /// A class road of `length_m` with the docs/design.md §11.2 band 0.011–2.83 cycle/m, 0.05 m
     /// spacing, the HMMWV track 1.82 m and no fade-in.
     pub fn class(class: RoadClass, length_m: f64, seed: u64) -> Self {
         Self {
@@ -234,8 +234,8 @@ impl Iso8608Params {
 }
 
 /// Coherence of the left and right tracks of an isotropic w = 2 surface at spatial
-/// frequency `n` (cycles/m) and track distance `b` (m): γ = (2πnB) K₁(2πnB) (vehicle.md
-/// §4.3; 1 at n = 0).
+/// frequency `n` (cycles/m) and track distance `b` (m): γ = (2πnB) K₁(2πnB)
+/// (docs/design.md §11.3; 1 at n = 0).
 ///
 /// ```
 /// let g = vehicle_dyn::road::isotropic_coherence(0.1, 1.82);

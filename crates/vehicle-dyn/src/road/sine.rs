@@ -1,4 +1,4 @@
-//! The report's sine road (vehicle.md §1.2).
+//! The report's sine road (docs/design.md §11.1).
 
 use super::{RoadProfile, Track};
 use std::f64::consts::PI;

@@ -26,7 +26,7 @@ pub fn expm(a: &DMatrix<f64>) -> DMatrix<f64> {
     sum
 }
 
-/// Quarter-car A (states z_s, z_u, ż_s, ż_u) and B (inputs u, z_r, ż_r), from vehicle.md §2.
+/// Quarter-car A (states z_s, z_u, ż_s, ż_u) and B (inputs u, z_r, ż_r), from docs/design.md §9.3.
 pub fn quarter_car_ab(p: &QuarterCarParams) -> (DMatrix<f64>, DMatrix<f64>) {
     let (ms, mu) = (p.sprung_mass_kg, p.unsprung_mass_kg);
     let mr2 = p.suspension.motion_ratio.powi(2);
