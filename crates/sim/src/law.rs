@@ -4,6 +4,8 @@ use crate::baselines::ShAddGains;
 use crate::config::{ActuatorKind, ControllerKind, Experiment, GpcSection, RideSection};
 use crate::error::SimError;
 use crate::identification::IdentifiedModels;
+use crate::laws::{self, RuntimeLaw};
+use crate::vehicle::Vehicle;
 use gpc_core::ArxModel;
 use gpc_core::control::{
     AdaptiveGpc, AdaptiveSettings, BilinearGpc, BilinearSettings, CoefficientGpc,
@@ -37,34 +39,6 @@ pub enum Design {
     Adaptive(Box<AdaptiveGpc>),
     /// The ride preset: constrained preview GPC on the ride model (ride sensors).
     Ride(Box<GpcGains>, Box<ConstraintSettings>),
-}
-
-/// A controller running in one run.
-#[derive(Debug)]
-pub enum Law {
-    /// Open loop.
-    Passive,
-    /// Skyhook (coefficient per corner, N·s/m).
-    Skyhook(Vec<f64>),
-    /// Groundhook (coefficient per corner, N·s/m).
-    Groundhook(Vec<f64>),
-    /// Mixed skyhook–ADD (commands coil currents, A).
-    ShAdd(Box<ShAddGains>),
-    /// The MR damper held at one coil current, A.
-    FixedCurrent(f64),
-    /// Linear GPC.
-    Gpc(Box<GpcController>),
-    /// Constrained GPC.
-    Constrained(Box<ConstrainedGpc>),
-    /// Bilinear GPC (outputs: sensors then stroke velocities; command: coil currents, A).
-    Bilinear(Box<BilinearGpc>),
-    /// Bilinear GPC in damping coefficients (outputs: the damper sensors, the ride channels
-    /// with the stroke velocities; returns the damper force −c·v, N).
-    Coefficient(Box<CoefficientGpc>),
-    /// Adaptive linear GPC.
-    Adaptive(Box<AdaptiveGpc>),
-    /// The ride preset (outputs: the vehicle's ride sensors).
-    Ride(Box<ConstrainedGpc>),
 }
 
 /// bGPC's default current weight R1, per A² (when `[controller.bgpc] r1` is not given):
@@ -512,45 +486,50 @@ impl Design {
     ///
     /// # Errors
     /// The constrained QP cannot be set up.
-    pub fn instantiate(&self, name: &str) -> Result<Law, SimError> {
+    pub fn instantiate(
+        &self,
+        name: &str,
+        vehicle: &Vehicle,
+    ) -> Result<Box<dyn RuntimeLaw>, SimError> {
+        let constrained = |g: &GpcGains, s: &ConstraintSettings| {
+            ConstrainedGpc::new(g.clone(), s.clone())
+                .map(Box::new)
+                .map_err(|source| SimError::Control {
+                    controller: name.to_owned(),
+                    source,
+                })
+        };
         Ok(match self {
-            Design::Passive => Law::Passive,
-            Design::Skyhook(c) => Law::Skyhook(c.clone()),
-            Design::Groundhook(c) => Law::Groundhook(c.clone()),
-            Design::ShAdd(g) => Law::ShAdd(g.clone()),
-            Design::FixedCurrent(i) => Law::FixedCurrent(*i),
+            Design::Passive => Box::new(laws::Passive),
+            Design::Skyhook(c) => Box::new(laws::Skyhook(c.clone())),
+            Design::Groundhook(c) => Box::new(laws::Groundhook(c.clone())),
+            Design::ShAdd(g) => Box::new(laws::ShAdd(g.clone())),
+            Design::FixedCurrent(i) => Box::new(laws::FixedCurrent(*i)),
             Design::Gpc(g) => {
                 let mut g = g.clone();
                 g.reset();
-                Law::Gpc(g)
+                Box::new(laws::LinearGpc(g))
             }
             Design::Bilinear(b) => {
                 let mut b = b.clone();
                 b.reset();
-                Law::Bilinear(b)
+                Box::new(laws::CurrentBgpc::new(
+                    b,
+                    vehicle.sensors.len(),
+                    vehicle.n_corners(),
+                ))
             }
             Design::Coefficient(b) => {
                 let mut b = b.clone();
                 b.reset();
-                Law::Coefficient(b)
+                Box::new(laws::CoefficientBgpc::new(b, vehicle.damper_sensors.len()))
             }
-            Design::Adaptive(a) => Law::Adaptive(a.clone()),
-            Design::Ride(g, s) => Law::Ride(Box::new(
-                ConstrainedGpc::new((**g).clone(), (**s).clone()).map_err(|source| {
-                    SimError::Control {
-                        controller: name.to_owned(),
-                        source,
-                    }
-                })?,
+            Design::Adaptive(a) => Box::new(laws::Adaptive(a.clone())),
+            Design::Ride(g, s) => Box::new(laws::Ride::new(
+                constrained(g, s)?,
+                vehicle.ride_sensors.len(),
             )),
-            Design::Constrained(g, s) => Law::Constrained(Box::new(
-                ConstrainedGpc::new((**g).clone(), (**s).clone()).map_err(|source| {
-                    SimError::Control {
-                        controller: name.to_owned(),
-                        source,
-                    }
-                })?,
-            )),
+            Design::Constrained(g, s) => Box::new(laws::Constrained(constrained(g, s)?)),
         })
     }
 

@@ -21,6 +21,7 @@ pub mod damper;
 pub mod error;
 pub mod identification;
 pub mod law;
+pub mod laws;
 pub mod matching;
 pub mod mcap_log;
 pub mod metrics;
