@@ -1049,6 +1049,21 @@ impl Experiment {
     /// # Errors
     /// [`ConfigError::Invalid`] naming the field.
     pub fn validate(&self) -> Result<(), ConfigError> {
+        self.check_vehicle()?;
+        self.check_sweep()?;
+        self.check_ride()?;
+        self.check_identification()?;
+        self.check_baselines()?;
+        self.check_sensors_and_changes()?;
+        self.check_adaptive()?;
+        self.check_metrics()?;
+        self.validate_response_match()?;
+        self.check_bgpc()?;
+        self.check_roads()
+    }
+
+    /// The vehicle, actuator and MR-damper fields.
+    fn check_vehicle(&self) -> Result<(), ConfigError> {
         let v = &self.vehicle;
         positive_finite(self, "vehicle.control_period_s", v.control_period_s)?;
         if v.substeps == 0 || v.substeps > 10_000 {
@@ -1101,7 +1116,11 @@ impl Experiment {
         {
             return Err(self.invalid("mr_damper.power_loss_at_s", "must be ≥ 0 s"));
         }
+        Ok(())
+    }
 
+    /// The sweep and the per-controller sections.
+    fn check_sweep(&self) -> Result<(), ConfigError> {
         let s = &self.sweep;
         if s.roads.is_empty() {
             return Err(self.invalid("sweep.roads", "give at least one road"));
@@ -1159,9 +1178,11 @@ impl Experiment {
                 }
             }
         }
+        Ok(())
+    }
 
-        self.check_ride()?;
-
+    /// The identification experiment.
+    fn check_identification(&self) -> Result<(), ConfigError> {
         let id = &self.identification;
         if !BUILTIN_ROADS.contains(&id.road.as_str())
             && !self.road.iter().any(|t| t.name == id.road)
@@ -1180,15 +1201,12 @@ impl Experiment {
                 ),
             ));
         }
+        Ok(())
+    }
 
-        if let Some(c) = self.skyhook.c_sky_ns_per_m
-            && !(c.is_finite() && c >= 0.0)
-        {
-            return Err(self.invalid("skyhook.c_sky_ns_per_m", "must be ≥ 0"));
-        }
-        positive_finite(self, "skyhook.damping_ratio", self.skyhook.damping_ratio)?;
-        self.check_baselines()?;
-
+    /// Sensor noise, the payload step and the road change.
+    fn check_sensors_and_changes(&self) -> Result<(), ConfigError> {
+        let n = self.n_sensors();
         let se = &self.sensors;
         for (field, v) in [
             ("sensors.noise_std", &se.noise_std),
@@ -1267,6 +1285,11 @@ impl Experiment {
             }
             _ => return Err(self.invalid("road_change", "give both `at_m` and `road`")),
         }
+        Ok(())
+    }
+
+    /// The adaptive law's settings.
+    fn check_adaptive(&self) -> Result<(), ConfigError> {
         let a = &self.adaptive;
         if !(a.forgetting > 0.0 && a.forgetting <= 1.0) {
             return Err(self.invalid("adaptive.forgetting", "must be in (0, 1]"));
@@ -1306,7 +1329,11 @@ impl Experiment {
         if !(a.dither_n.is_finite() && a.dither_n >= 0.0) {
             return Err(self.invalid("adaptive.dither_n", "must be ≥ 0"));
         }
+        Ok(())
+    }
 
+    /// The ride metrics' driver position.
+    fn check_metrics(&self) -> Result<(), ConfigError> {
         for (field, v, bound) in [
             ("metrics.driver_x_m", self.metrics.driver_x_m, 10.0),
             ("metrics.driver_y_m", self.metrics.driver_y_m, 5.0),
@@ -1318,8 +1345,11 @@ impl Experiment {
                 ));
             }
         }
+        Ok(())
+    }
 
-        self.validate_response_match()?;
+    /// The bGPC section.
+    fn check_bgpc(&self) -> Result<(), ConfigError> {
         if self.identification.data_file.is_some()
             && self.bgpc.form == BgpcForm::Coefficient
             && self.controllers().contains(&ControllerKind::Bgpc)
@@ -1338,7 +1368,11 @@ impl Experiment {
             ));
         }
         positive_finite(self, "bgpc.r1", self.bgpc.r1)?;
+        Ok(())
+    }
 
+    /// The experiment's own roads.
+    fn check_roads(&self) -> Result<(), ConfigError> {
         let mut names = std::collections::BTreeSet::new();
         for (i, r) in self.road.iter().enumerate() {
             let f = |k: &str| format!("road[{i}].{k}");
@@ -1373,6 +1407,12 @@ impl Experiment {
     }
 
     fn check_baselines(&self) -> Result<(), ConfigError> {
+        if let Some(c) = self.skyhook.c_sky_ns_per_m
+            && !(c.is_finite() && c >= 0.0)
+        {
+            return Err(self.invalid("skyhook.c_sky_ns_per_m", "must be ≥ 0"));
+        }
+        positive_finite(self, "skyhook.damping_ratio", self.skyhook.damping_ratio)?;
         if let Some(c) = self.groundhook.c_gnd_ns_per_m
             && !(c.is_finite() && c >= 0.0)
         {
