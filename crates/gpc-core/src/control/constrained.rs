@@ -372,6 +372,138 @@ fn free_response_map(g: &GpcGains, nz: usize) -> Mat<f64> {
     f
 }
 
+/// The settings' checks of [`ConstrainedGpc::new`].
+fn check_settings(gains: &GpcGains, settings: &ConstraintSettings) -> Result<(), ControlError> {
+    let rc = gains.n_controls;
+    let bad = |field, reason: String| Err(ControlError::InvalidSettings { field, reason });
+    if settings.u_min.len() != rc || settings.u_max.len() != rc {
+        return bad("u_min/u_max", format!("need {rc} entries each"));
+    }
+    for i in 0..rc {
+        let (lo, hi) = (settings.u_min[i], settings.u_max[i]);
+        if lo.is_nan() || hi.is_nan() || lo > hi || lo == f64::INFINITY || hi == f64::NEG_INFINITY {
+            return bad(
+                "u_min/u_max",
+                format!("actuator {i}: [{lo}, {hi}] is not an interval"),
+            );
+        }
+    }
+    if let Some(r) = &settings.rate_max
+        && (r.len() != rc || r.iter().any(|v| v.is_nan() || *v <= 0.0))
+    {
+        return bad("rate_max", format!("need {rc} positive entries"));
+    }
+    if let Some(p) = &settings.passivity {
+        let ok = |v: f64| v.is_finite() && v >= 0.0;
+        if !(ok(p.c_off) && ok(p.f_controllable) && ok(p.v_epsilon)) {
+            return bad(
+                "passivity",
+                "c_off, f_controllable and v_epsilon must be finite and ≥ 0".into(),
+            );
+        }
+        if let PassivityMode::Sequential {
+            velocity_outputs,
+            passes,
+        } = &p.mode
+            && (velocity_outputs.len() != rc
+                || velocity_outputs.iter().any(|&o| o >= gains.n_outputs)
+                || *passes == 0)
+        {
+            return bad(
+                "passivity.mode",
+                format!(
+                    "need {rc} velocity outputs < {} and passes ≥ 1",
+                    gains.n_outputs
+                ),
+            );
+        }
+    }
+    if !(settings.qp.tolerance > 0.0
+        && settings.qp.check_tolerance > 0.0
+        && settings.qp.max_iter > 0)
+    {
+        return bad("qp", "tolerances and max_iter must be positive".into());
+    }
+    if !(settings.soft.penalty.is_finite() && settings.soft.penalty > 0.0)
+        || settings.soft.stride == 0
+        || settings.soft.horizon == Some(0)
+    {
+        return bad(
+            "soft",
+            format!(
+                "penalty must be finite and > 0, stride and horizon ≥ 1, got {}, {} and {:?}",
+                settings.soft.penalty, settings.soft.stride, settings.soft.horizon
+            ),
+        );
+    }
+    Ok(())
+}
+
+/// The QP's constraint rows (rows that can never bind dropped), the softened output rows
+/// and each output bound's scale `σ`.
+fn constraint_rows(
+    gains: &GpcGains,
+    settings: &ConstraintSettings,
+) -> (Vec<Row>, Vec<OutRow>, Vec<f64>) {
+    let rc = gains.n_controls;
+    let n = gains.settings.horizons.control * rc;
+    let passive_vars = |var: usize| match settings.passivity.as_ref().map(|p| &p.mode) {
+        None => false,
+        Some(PassivityMode::FirstMove) => var < rc,
+        Some(PassivityMode::Sequential { .. }) => true,
+    };
+    // Rows that can never bind (infinite in every step) are dropped here, before the
+    // solver sees them.
+    let mut rows = Vec::new();
+    for var in 0..n {
+        let i = var % rc;
+        if settings.u_max[i].is_finite() || passive_vars(var) {
+            rows.push(Row::Upper(var));
+        }
+        if settings.u_min[i].is_finite() || passive_vars(var) {
+            rows.push(Row::Lower(var));
+        }
+    }
+    if let Some(r) = &settings.rate_max {
+        for var in 0..n {
+            if r[var % rc].is_finite() {
+                rows.push(Row::RateUp(var));
+                rows.push(Row::RateDown(var));
+            }
+        }
+    }
+    let (m, hp) = (gains.n_outputs, gains.settings.horizons.prediction);
+    let cons = gains.settings.output_constraints.clone();
+    let mut out = Vec::new();
+    let horizon = settings.soft.horizon.unwrap_or(hp).min(hp);
+    for j in (0..horizon).step_by(settings.soft.stride) {
+        for (k, c) in cons.iter().enumerate() {
+            out.push(OutRow {
+                row: j * m + c.output,
+                k,
+            });
+        }
+    }
+    for r in 0..out.len() {
+        rows.push(Row::OutUpper(r));
+        rows.push(Row::OutLower(r));
+    }
+    for k in 0..cons.len() {
+        rows.push(Row::Slack(k));
+    }
+    let sigma: Vec<f64> = cons
+        .iter()
+        .map(|c| {
+            if c.max_abs == 0.0 {
+                1.0
+            } else {
+                c.max_abs.abs()
+            }
+        })
+        .collect();
+    (rows, out, sigma)
+}
+
 impl ConstrainedGpc {
     /// Sets up the controller and its QP.
     ///
@@ -383,126 +515,9 @@ impl ConstrainedGpc {
         let rc = gains.n_controls;
         let hc = gains.settings.horizons.control;
         let n = hc * rc;
-        let bad = |field, reason: String| Err(ControlError::InvalidSettings { field, reason });
-        if settings.u_min.len() != rc || settings.u_max.len() != rc {
-            return bad("u_min/u_max", format!("need {rc} entries each"));
-        }
-        for i in 0..rc {
-            let (lo, hi) = (settings.u_min[i], settings.u_max[i]);
-            if lo.is_nan()
-                || hi.is_nan()
-                || lo > hi
-                || lo == f64::INFINITY
-                || hi == f64::NEG_INFINITY
-            {
-                return bad(
-                    "u_min/u_max",
-                    format!("actuator {i}: [{lo}, {hi}] is not an interval"),
-                );
-            }
-        }
-        if let Some(r) = &settings.rate_max
-            && (r.len() != rc || r.iter().any(|v| v.is_nan() || *v <= 0.0))
-        {
-            return bad("rate_max", format!("need {rc} positive entries"));
-        }
-        if let Some(p) = &settings.passivity {
-            let ok = |v: f64| v.is_finite() && v >= 0.0;
-            if !(ok(p.c_off) && ok(p.f_controllable) && ok(p.v_epsilon)) {
-                return bad(
-                    "passivity",
-                    "c_off, f_controllable and v_epsilon must be finite and ≥ 0".into(),
-                );
-            }
-            if let PassivityMode::Sequential {
-                velocity_outputs,
-                passes,
-            } = &p.mode
-                && (velocity_outputs.len() != rc
-                    || velocity_outputs.iter().any(|&o| o >= gains.n_outputs)
-                    || *passes == 0)
-            {
-                return bad(
-                    "passivity.mode",
-                    format!(
-                        "need {rc} velocity outputs < {} and passes ≥ 1",
-                        gains.n_outputs
-                    ),
-                );
-            }
-        }
-        if !(settings.qp.tolerance > 0.0
-            && settings.qp.check_tolerance > 0.0
-            && settings.qp.max_iter > 0)
-        {
-            return bad("qp", "tolerances and max_iter must be positive".into());
-        }
-        if !(settings.soft.penalty.is_finite() && settings.soft.penalty > 0.0)
-            || settings.soft.stride == 0
-            || settings.soft.horizon == Some(0)
-        {
-            return bad(
-                "soft",
-                format!(
-                    "penalty must be finite and > 0, stride and horizon ≥ 1, got {}, {} and {:?}",
-                    settings.soft.penalty, settings.soft.stride, settings.soft.horizon
-                ),
-            );
-        }
-        let passive_vars = |var: usize| match settings.passivity.as_ref().map(|p| &p.mode) {
-            None => false,
-            Some(PassivityMode::FirstMove) => var < rc,
-            Some(PassivityMode::Sequential { .. }) => true,
-        };
-        // Rows that can never bind (infinite in every step) are dropped here, before the
-        // solver sees them.
-        let mut rows = Vec::new();
-        for var in 0..n {
-            let i = var % rc;
-            if settings.u_max[i].is_finite() || passive_vars(var) {
-                rows.push(Row::Upper(var));
-            }
-            if settings.u_min[i].is_finite() || passive_vars(var) {
-                rows.push(Row::Lower(var));
-            }
-        }
-        if let Some(r) = &settings.rate_max {
-            for var in 0..n {
-                if r[var % rc].is_finite() {
-                    rows.push(Row::RateUp(var));
-                    rows.push(Row::RateDown(var));
-                }
-            }
-        }
+        check_settings(&gains, &settings)?;
+        let (rows, out, sigma) = constraint_rows(&gains, &settings);
         let (m, hp) = (gains.n_outputs, gains.settings.horizons.prediction);
-        let cons = gains.settings.output_constraints.clone();
-        let mut out = Vec::new();
-        let horizon = settings.soft.horizon.unwrap_or(hp).min(hp);
-        for j in (0..horizon).step_by(settings.soft.stride) {
-            for (k, c) in cons.iter().enumerate() {
-                out.push(OutRow {
-                    row: j * m + c.output,
-                    k,
-                });
-            }
-        }
-        for r in 0..out.len() {
-            rows.push(Row::OutUpper(r));
-            rows.push(Row::OutLower(r));
-        }
-        for k in 0..cons.len() {
-            rows.push(Row::Slack(k));
-        }
-        let sigma: Vec<f64> = cons
-            .iter()
-            .map(|c| {
-                if c.max_abs == 0.0 {
-                    1.0
-                } else {
-                    c.max_abs.abs()
-                }
-            })
-            .collect();
         let scale = settings
             .u_min
             .iter()
@@ -554,7 +569,7 @@ impl ConstrainedGpc {
             (Some(Self::setup(&p, &a, &settings)?), dual)
         };
         let nrows = rows.len();
-        let nk = cons.len();
+        let nk = sigma.len();
         Ok(Self {
             hist,
             u_last: vec![0.0; rc],
@@ -904,6 +919,57 @@ impl ConstrainedGpc {
         ConstrainedStatus::Fallback { solver }
     }
 
+    /// The QP's linear term `q` (commands and slacks) and right-hand sides `b` for this
+    /// step's bounds, in the scaled variables.
+    fn fill_qp_vectors(&mut self) {
+        let s = self.scale;
+        let n = self.x.len();
+        mat_vec(
+            &self.wq,
+            &self.hist.z,
+            &mut self.q[..n],
+            faer::Accum::Replace,
+        );
+        self.q[..n].iter_mut().for_each(|v| *v *= s);
+        if !self.sigma.is_empty() {
+            let rho = Self::slack_penalty(&self.gains.h, s, &self.settings.soft);
+            self.q[n..].iter_mut().for_each(|v| *v = rho);
+        }
+        let rc = self.gains.n_controls;
+        let cons = &self.gains.settings.output_constraints;
+        for (r, row) in self.rows.iter().enumerate() {
+            self.b[r] = match *row {
+                Row::Upper(v) => self.ub[v] / s,
+                Row::Lower(v) => -self.lb[v] / s,
+                Row::RateUp(v) => {
+                    let d = self
+                        .settings
+                        .rate_max
+                        .as_ref()
+                        .map_or(f64::INFINITY, |r| r[v % rc]);
+                    (d + if v < rc { self.u_last[v] } else { 0.0 }) / s
+                }
+                Row::RateDown(v) => {
+                    let d = self
+                        .settings
+                        .rate_max
+                        .as_ref()
+                        .map_or(f64::INFINITY, |r| r[v % rc]);
+                    (d - if v < rc { self.u_last[v] } else { 0.0 }) / s
+                }
+                Row::OutUpper(o) => {
+                    let k = self.out[o].k;
+                    (cons[k].max_abs - self.f_out[o]) / self.sigma[k]
+                }
+                Row::OutLower(o) => {
+                    let k = self.out[o].k;
+                    (cons[k].max_abs + self.f_out[o]) / self.sigma[k]
+                }
+                Row::Slack(_) => 0.0,
+            };
+        }
+    }
+
     fn solve_qp(&mut self, v0: &[f64]) -> ConstrainedStatus {
         let passes = match self.settings.passivity.as_ref().map(|p| &p.mode) {
             Some(PassivityMode::Sequential { passes, .. }) => *passes,
@@ -919,52 +985,8 @@ impl ConstrainedGpc {
             if (0..self.x.len()).any(|v| self.lb[v] > self.ub[v]) {
                 return self.fallback(SolverStatus::Unsolved);
             }
-            let s = self.scale;
-            let n = self.x.len();
-            mat_vec(
-                &self.wq,
-                &self.hist.z,
-                &mut self.q[..n],
-                faer::Accum::Replace,
-            );
-            self.q[..n].iter_mut().for_each(|v| *v *= s);
-            if !self.sigma.is_empty() {
-                let rho = Self::slack_penalty(&self.gains.h, s, &self.settings.soft);
-                self.q[n..].iter_mut().for_each(|v| *v = rho);
-            }
-            let rc = self.gains.n_controls;
-            let cons = &self.gains.settings.output_constraints;
-            for (r, row) in self.rows.iter().enumerate() {
-                self.b[r] = match *row {
-                    Row::Upper(v) => self.ub[v] / s,
-                    Row::Lower(v) => -self.lb[v] / s,
-                    Row::RateUp(v) => {
-                        let d = self
-                            .settings
-                            .rate_max
-                            .as_ref()
-                            .map_or(f64::INFINITY, |r| r[v % rc]);
-                        (d + if v < rc { self.u_last[v] } else { 0.0 }) / s
-                    }
-                    Row::RateDown(v) => {
-                        let d = self
-                            .settings
-                            .rate_max
-                            .as_ref()
-                            .map_or(f64::INFINITY, |r| r[v % rc]);
-                        (d - if v < rc { self.u_last[v] } else { 0.0 }) / s
-                    }
-                    Row::OutUpper(o) => {
-                        let k = self.out[o].k;
-                        (cons[k].max_abs - self.f_out[o]) / self.sigma[k]
-                    }
-                    Row::OutLower(o) => {
-                        let k = self.out[o].k;
-                        (cons[k].max_abs + self.f_out[o]) / self.sigma[k]
-                    }
-                    Row::Slack(_) => 0.0,
-                };
-            }
+            self.fill_qp_vectors();
+            let (s, n) = (self.scale, self.x.len());
             let nv = self.q.len();
             let dual_cap = 4 * (nv + self.b.len());
             let dual_done = match self.dual.as_mut() {

@@ -391,26 +391,8 @@ impl DualActiveSet {
         max_iter: usize,
         tol: f64,
     ) -> Result<(), DualQpError> {
-        let (n, rows) = (self.n, self.rows);
-        if q.len() != n {
-            return Err(DualQpError::Dimension {
-                what: "q",
-                expected: n,
-                found: q.len(),
-            });
-        }
-        if b.len() != rows {
-            return Err(DualQpError::Dimension {
-                what: "b",
-                expected: rows,
-                found: b.len(),
-            });
-        }
-        if q.iter().any(|v| !v.is_finite())
-            || b.iter().any(|v| v.is_nan() || *v == f64::NEG_INFINITY)
-        {
-            return Err(DualQpError::NotFinite);
-        }
+        self.check_inputs(q, b)?;
+        let n = self.n;
         self.iterations = 0;
         self.active.clear();
         self.is_active.iter_mut().for_each(|v| *v = false);
@@ -422,27 +404,7 @@ impl DualActiveSet {
         axpy_cols(&self.j0, n, &self.d, &mut self.x);
         loop {
             // Step 1: the most violated row (scaled by its norm), if any.
-            let xmax = self.x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-            self.product_ax();
-            let mut worst: Option<(usize, f64)> = None;
-            for i in 0..rows {
-                if self.is_active[i] || b[i] == f64::INFINITY {
-                    continue;
-                }
-                let viol = self.s[i] - b[i];
-                let norm = self.row_norm[i];
-                let thresh = tol * 1f64.max(norm * xmax).max(b[i].abs());
-                if viol > thresh {
-                    if norm == 0.0 {
-                        // A zero row with b < 0: nothing can satisfy it.
-                        return Err(DualQpError::Infeasible);
-                    }
-                    let scaled = viol / norm;
-                    if worst.is_none_or(|w| scaled > w.1) {
-                        worst = Some((i, scaled));
-                    }
-                }
-            }
+            let worst = self.most_violated(b, tol)?;
             let Some((p, _)) = worst else {
                 return if self.x.iter().all(|v| v.is_finite()) {
                     Ok(())
@@ -539,6 +501,59 @@ impl DualActiveSet {
                 }
             }
         }
+    }
+
+    /// The inputs' sizes and finiteness.
+    fn check_inputs(&self, q: &[f64], b: &[f64]) -> Result<(), DualQpError> {
+        let (n, rows) = (self.n, self.rows);
+        if q.len() != n {
+            return Err(DualQpError::Dimension {
+                what: "q",
+                expected: n,
+                found: q.len(),
+            });
+        }
+        if b.len() != rows {
+            return Err(DualQpError::Dimension {
+                what: "b",
+                expected: rows,
+                found: b.len(),
+            });
+        }
+        if q.iter().any(|v| !v.is_finite())
+            || b.iter().any(|v| v.is_nan() || *v == f64::NEG_INFINITY)
+        {
+            return Err(DualQpError::NotFinite);
+        }
+        Ok(())
+    }
+
+    /// The inactive row most violated by `x` (violation over the row's norm) and that
+    /// ratio, or `None` when every row holds within `tol`.
+    fn most_violated(&mut self, b: &[f64], tol: f64) -> Result<Option<(usize, f64)>, DualQpError> {
+        let rows = self.rows;
+        let xmax = self.x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        self.product_ax();
+        let mut worst: Option<(usize, f64)> = None;
+        for i in 0..rows {
+            if self.is_active[i] || b[i] == f64::INFINITY {
+                continue;
+            }
+            let viol = self.s[i] - b[i];
+            let norm = self.row_norm[i];
+            let thresh = tol * 1f64.max(norm * xmax).max(b[i].abs());
+            if viol > thresh {
+                if norm == 0.0 {
+                    // A zero row with b < 0: nothing can satisfy it.
+                    return Err(DualQpError::Infeasible);
+                }
+                let scaled = viol / norm;
+                if worst.is_none_or(|w| scaled > w.1) {
+                    worst = Some((i, scaled));
+                }
+            }
+        }
+        Ok(worst)
     }
 
     /// `s = A x`: the dense rows by columns, the others entry by entry.

@@ -262,12 +262,12 @@ fn centred_sum_of_squares(v: &[f64], mu: f64) -> f64 {
     tree_sum(&acc) + tail
 }
 
-/// Validates the experiments and builds the interleaved, centred, scaled buffer.
-pub(crate) fn prepare(
+/// The spec and the experiments' shapes, and enough regression windows; returns the
+/// samples in all.
+fn check_experiments(
     spec: &ArxSpec,
-    layout: &Layout,
     experiments: &[Experiment<'_>],
-) -> Result<Prepared, IdentificationError> {
+) -> Result<usize, IdentificationError> {
     spec.validate()?;
     if experiments.is_empty() {
         return Err(IdentificationError::NoData);
@@ -289,6 +289,16 @@ pub(crate) fn prepare(
             order: p,
         });
     }
+    Ok(samples)
+}
+
+/// Validates the experiments and builds the interleaved, centred, scaled buffer.
+pub(crate) fn prepare(
+    spec: &ArxSpec,
+    layout: &Layout,
+    experiments: &[Experiment<'_>],
+) -> Result<Prepared, IdentificationError> {
+    let samples = check_experiments(spec, experiments)?;
     let nc = layout.nc;
     let mc = layout.coupling.len();
     // Per-channel statistics first, from the source columns (contiguous reads), so that the

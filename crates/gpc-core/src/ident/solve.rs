@@ -330,18 +330,22 @@ fn pieces(prep: &Prepared, p: usize) -> Vec<Piece> {
     out
 }
 
-fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solution> {
-    let (nc, p, m) = (layout.nc, layout.p, layout.m);
-    let n_ext = layout.n_ext();
-    let pieces = pieces(prep, p);
-    let view = |piece: &Piece| &prep.z[piece.start * nc..(piece.start + piece.len) * nc];
+/// One piece's samples in the interleaved buffer.
+fn piece_view<'a>(prep: &'a Prepared, piece: &Piece, nc: usize) -> &'a [f64] {
+    &prep.z[piece.start * nc..(piece.start + piece.len) * nc]
+}
+
+/// The extended Gram (`n_ext × n_ext`, its lower block triangle) and window sums over the
+/// pieces, accumulated in parallel and summed in the pieces' order.
+fn gram_of_pieces(prep: &Prepared, pieces: &[Piece], nc: usize, p: usize) -> (Vec<f64>, Vec<f64>) {
+    let n_ext = nc * (p + 1);
     let accumulate = |piece: &Piece| {
         let mut g = scratch::take(n_ext * n_ext);
         let mut sums = vec![0.0; n_ext];
-        gram::accumulate(view(piece), nc, p, &mut g, &mut sums);
+        gram::accumulate(piece_view(prep, piece, nc), nc, p, &mut g, &mut sums);
         (g, sums)
     };
-    let (g, sums) = if pieces.len() > 1 {
+    if pieces.len() > 1 {
         let partial: Vec<(Vec<f64>, Vec<f64>)> = pieces.par_iter().map(accumulate).collect();
         let mut total = (vec![0.0; n_ext * n_ext], vec![0.0; n_ext]);
         for (gp, sp) in &partial {
@@ -351,7 +355,74 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
         total
     } else {
         accumulate(&pieces[0])
+    }
+}
+
+/// `rt` (window-major, `m` per window) ← `θ_extᵀ Φᵀ` over every window of every piece.
+fn residual_of_pieces(
+    prep: &Prepared,
+    pieces: &[Piece],
+    layout: &Layout,
+    theta_ext: &[f64],
+    rt: &mut [f64],
+) {
+    let (nc, p, m, n_ext) = (layout.nc, layout.p, layout.m, layout.n_ext());
+    let residual = |piece: &Piece, out: &mut [f64]| {
+        window_residual(piece_view(prep, piece, nc), nc, n_ext, theta_ext, m, out);
     };
+    if pieces.len() > 1 {
+        let mut outs = Vec::with_capacity(pieces.len());
+        let mut rest = rt;
+        for piece in pieces {
+            let (head, tail) = rest.split_at_mut((piece.len - p) * m);
+            outs.push(head);
+            rest = tail;
+        }
+        outs.into_par_iter()
+            .zip(pieces.par_iter())
+            .for_each(|(out, piece)| residual(piece, out));
+    } else {
+        residual(&pieces[0], rt);
+    }
+}
+
+/// `grad_ext` (`n_ext × m`) ← `Φ r` over the pieces, summed in their order.
+fn gradient_of_pieces(
+    prep: &Prepared,
+    pieces: &[Piece],
+    layout: &Layout,
+    rt: &[f64],
+    grad_ext: &mut [f64],
+) {
+    let (nc, p, m, n_ext) = (layout.nc, layout.p, layout.m, layout.n_ext());
+    let gradient = |piece: &Piece, out: &mut [f64]| {
+        let (k0, nw) = (piece.first_window, piece.len - p);
+        let r = &rt[k0 * m..(k0 + nw) * m];
+        window_gradient(piece_view(prep, piece, nc), nc, n_ext, r, m, out);
+    };
+    if pieces.len() > 1 {
+        let partial: Vec<Vec<f64>> = pieces
+            .par_iter()
+            .map(|piece| {
+                let mut g = vec![0.0; n_ext * m];
+                gradient(piece, &mut g);
+                g
+            })
+            .collect();
+        grad_ext.fill(0.0);
+        for gp in &partial {
+            grad_ext.iter_mut().zip(gp).for_each(|(a, b)| *a += b);
+        }
+    } else {
+        gradient(&pieces[0], grad_ext);
+    }
+}
+
+fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solution> {
+    let (nc, p, m) = (layout.nc, layout.p, layout.m);
+    let n_ext = layout.n_ext();
+    let pieces = pieces(prep, p);
+    let (g, sums) = gram_of_pieces(prep, &pieces, nc, p);
     let windows = prep.windows(p);
     let w = windows as f64;
     let n = layout.regressors.len();
@@ -422,23 +493,7 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
             extend(theta, theta_ext);
         }
         // rᵀ = θᵀΦᵀ − yᵀ over every window of every experiment.
-        let residual = |piece: &Piece, out: &mut [f64]| {
-            window_residual(view(piece), nc, n_ext, theta_ext, m, out);
-        };
-        if pieces.len() > 1 {
-            let mut outs = Vec::with_capacity(pieces.len());
-            let mut rest = &mut rt[..];
-            for piece in &pieces {
-                let (head, tail) = rest.split_at_mut((piece.len - p) * m);
-                outs.push(head);
-                rest = tail;
-            }
-            outs.into_par_iter()
-                .zip(pieces.par_iter())
-                .for_each(|(out, piece)| residual(piece, out));
-        } else {
-            window_residual(view(&pieces[0]), nc, n_ext, theta_ext, m, rt);
-        }
+        residual_of_pieces(prep, &pieces, layout, theta_ext, rt);
         if spec.remove_mean {
             // Window by window (rows of m), all outputs at once: a strided pass per output
             // is bound by its single running sum.
@@ -449,26 +504,7 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
             }
         }
         // g = Φ r, summed over the pieces in their order.
-        let gradient = |piece: &Piece, out: &mut [f64]| {
-            let (k0, nw) = (piece.first_window, piece.len - p);
-            window_gradient(view(piece), nc, n_ext, &rt[k0 * m..(k0 + nw) * m], m, out);
-        };
-        if pieces.len() > 1 {
-            let partial: Vec<Vec<f64>> = pieces
-                .par_iter()
-                .map(|piece| {
-                    let mut g = vec![0.0; n_ext * m];
-                    gradient(piece, &mut g);
-                    g
-                })
-                .collect();
-            grad_ext.fill(0.0);
-            for gp in &partial {
-                grad_ext.iter_mut().zip(gp).for_each(|(a, b)| *a += b);
-            }
-        } else {
-            gradient(&pieces[0], grad_ext);
-        }
+        gradient_of_pieces(prep, &pieces, layout, rt, grad_ext);
         // δ solves (A + shift·I) δ = −(g + shift·θ), the gradient of the ridge objective.
         for a in 0..m {
             for (i, &e) in order.iter().enumerate() {
