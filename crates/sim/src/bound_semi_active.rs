@@ -541,6 +541,66 @@ impl<'a> Scp<'a> {
             }
         }
     }
+    /// Ψ (cost rows per unit α) and Θ (strokes at the checkpoints per unit α) for the
+    /// current boxes.
+    fn sensitivities(&self) -> (DMatrix<f64>, DMatrix<f64>) {
+        let sm = self.sm;
+        let (nc, ne) = (sm.model.n_corners, sm.ne);
+        let h = sm.settings.mpc.horizon_steps;
+        let nv = sm.lengths.len() * nc;
+        let nt = sm.checkpoints.len() * nc;
+        let mut psi = DMatrix::<f64>::zeros(h * ne, nv);
+        let mut theta = DMatrix::<f64>::zeros(nt, nv);
+        for j in 0..h {
+            let b = sm.block_of[j];
+            for c in 0..nc {
+                let hw = self.half[j * nc + c];
+                if hw == 0.0 {
+                    continue;
+                }
+                let col = b * nc + c;
+                for k in j..h {
+                    let g = &sm.markov_cost[((k - j) * nc + c) * ne..((k - j) * nc + c + 1) * ne];
+                    for e in 0..ne {
+                        psi[(k * ne + e, col)] += hw * g[e];
+                    }
+                }
+                for (ck, &j1) in sm.checkpoints.iter().enumerate() {
+                    let k = j1 - 1;
+                    if k < j {
+                        continue;
+                    }
+                    let g = &sm.markov_stroke[((k - j) * nc + c) * nc..((k - j) * nc + c + 1) * nc];
+                    for kk in 0..nc {
+                        theta[(ck * nc + kk, col)] += hw * g[kk];
+                    }
+                }
+            }
+        }
+        (psi, theta)
+    }
+
+    /// The QP's Hessian and linear term from Ψ and the response to the box middles `e0`.
+    fn quadratic_cost(&self, psi: &DMatrix<f64>, e0: &[f64]) -> (DMatrix<f64>, Vec<f64>) {
+        let sm = self.sm;
+        let nc = sm.model.n_corners;
+        let h = sm.settings.mpc.horizon_steps;
+        let wf = sm.settings.mpc.force_weight;
+        // Cost αᵀHα + 2 qᵀα (+ const): H = ΨᵀΨ + w_F Σ h², q = Ψᵀe0 + w_F Σ m h.
+        let mut hess = psi.tr_mul(psi);
+        let e0v = nalgebra::DVector::from_column_slice(e0);
+        let qv = psi.tr_mul(&e0v);
+        let mut q: Vec<f64> = qv.iter().copied().collect();
+        for j in 0..h {
+            let b = sm.block_of[j];
+            for c in 0..nc {
+                let (mj, hj) = (self.mid[j * nc + c], self.half[j * nc + c]);
+                hess[(b * nc + c, b * nc + c)] += wf * hj * hj;
+                q[b * nc + c] += wf * mj * hj;
+            }
+        }
+        (hess, q)
+    }
 
     /// Plans the period starting at plant time `t` from state `x0`; writes the first move
     /// into `out`.
@@ -576,7 +636,6 @@ impl<'a> Scp<'a> {
         self.stats.periods += 1;
         let nt = sm.checkpoints.len() * nc;
         let stroke0 = no - 2 * nc;
-        let wf = s.mpc.force_weight;
         let mut last_change = 0.0f64;
         let mut first_change = 0.0f64;
         let mut e0 = vec![0.0; h * ne];
@@ -608,50 +667,8 @@ impl<'a> Scp<'a> {
                     s0[ck * nc + k] = self.y[(j1 - 1) * no + stroke0 + k];
                 }
             }
-            // Ψ (cost rows per unit α) and Θ (strokes at the checkpoints per unit α).
-            let mut psi = DMatrix::<f64>::zeros(h * ne, nv);
-            let mut theta = DMatrix::<f64>::zeros(nt, nv);
-            for j in 0..h {
-                let b = sm.block_of[j];
-                for c in 0..nc {
-                    let hw = self.half[j * nc + c];
-                    if hw == 0.0 {
-                        continue;
-                    }
-                    let col = b * nc + c;
-                    for k in j..h {
-                        let g =
-                            &sm.markov_cost[((k - j) * nc + c) * ne..((k - j) * nc + c + 1) * ne];
-                        for e in 0..ne {
-                            psi[(k * ne + e, col)] += hw * g[e];
-                        }
-                    }
-                    for (ck, &j1) in sm.checkpoints.iter().enumerate() {
-                        let k = j1 - 1;
-                        if k < j {
-                            continue;
-                        }
-                        let g =
-                            &sm.markov_stroke[((k - j) * nc + c) * nc..((k - j) * nc + c + 1) * nc];
-                        for kk in 0..nc {
-                            theta[(ck * nc + kk, col)] += hw * g[kk];
-                        }
-                    }
-                }
-            }
-            // Cost αᵀHα + 2 qᵀα (+ const): H = ΨᵀΨ + w_F Σ h², q = Ψᵀe0 + w_F Σ m h.
-            let mut hess = psi.tr_mul(&psi);
-            let e0v = nalgebra::DVector::from_column_slice(&e0);
-            let qv = psi.tr_mul(&e0v);
-            let mut q: Vec<f64> = qv.iter().copied().collect();
-            for j in 0..h {
-                let b = sm.block_of[j];
-                for c in 0..nc {
-                    let (mj, hj) = (self.mid[j * nc + c], self.half[j * nc + c]);
-                    hess[(b * nc + c, b * nc + c)] += wf * hj * hj;
-                    q[b * nc + c] += wf * mj * hj;
-                }
-            }
+            let (psi, theta) = self.sensitivities();
+            let (mut hess, q) = self.quadratic_cost(&psi, &e0);
             let scale = (0..nv).map(|i| hess[(i, i)]).fold(0.0f64, f64::max);
             let reg = 1e-10 * scale + 1e-12;
             for i in 0..nv {

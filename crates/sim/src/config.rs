@@ -1458,6 +1458,45 @@ impl Experiment {
         Ok(())
     }
 
+    /// The ride preset's semi-active weights.
+    fn check_ride_semi_active(&self) -> Result<(), ConfigError> {
+        let r = &self.ride;
+        if !(r.semi_active_q_driver.is_finite() && r.semi_active_q_driver >= 0.0) {
+            return Err(self.invalid(
+                "ride.semi_active_q_driver",
+                format!(
+                    "must be a finite weight ≥ 0, got {}",
+                    r.semi_active_q_driver
+                ),
+            ));
+        }
+        if !(r.semi_active_r1.is_finite() && r.semi_active_r1 > 0.0) {
+            return Err(self.invalid(
+                "ride.semi_active_r1",
+                format!("must be a finite weight > 0, got {}", r.semi_active_r1),
+            ));
+        }
+        let n_accel = if self.vehicle.model == PlantKind::FullCar {
+            3
+        } else {
+            1
+        };
+        if r.semi_active_q_accel.len() < n_accel
+            || r.semi_active_q_accel
+                .iter()
+                .any(|q| !(q.is_finite() && *q >= 0.0))
+        {
+            return Err(self.invalid(
+                "ride.semi_active_q_accel",
+                format!(
+                    "must be {n_accel} finite weights ≥ 0 (heave, pitch, roll; the quarter car: one), got {:?}",
+                    r.semi_active_q_accel
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     fn check_ride(&self) -> Result<(), ConfigError> {
         let r = &self.ride;
         if r.hp == 0 || r.hp > 500 {
@@ -1506,39 +1545,7 @@ impl Experiment {
                 ));
             }
         }
-        if !(r.semi_active_q_driver.is_finite() && r.semi_active_q_driver >= 0.0) {
-            return Err(self.invalid(
-                "ride.semi_active_q_driver",
-                format!(
-                    "must be a finite weight ≥ 0, got {}",
-                    r.semi_active_q_driver
-                ),
-            ));
-        }
-        if !(r.semi_active_r1.is_finite() && r.semi_active_r1 > 0.0) {
-            return Err(self.invalid(
-                "ride.semi_active_r1",
-                format!("must be a finite weight > 0, got {}", r.semi_active_r1),
-            ));
-        }
-        let n_accel = if self.vehicle.model == PlantKind::FullCar {
-            3
-        } else {
-            1
-        };
-        if r.semi_active_q_accel.len() < n_accel
-            || r.semi_active_q_accel
-                .iter()
-                .any(|q| !(q.is_finite() && *q >= 0.0))
-        {
-            return Err(self.invalid(
-                "ride.semi_active_q_accel",
-                format!(
-                    "must be {n_accel} finite weights ≥ 0 (heave, pitch, roll; the quarter car: one), got {:?}",
-                    r.semi_active_q_accel
-                ),
-            ));
-        }
+        self.check_ride_semi_active()?;
         if !(r.q_travel.is_finite() && r.q_travel >= 0.0) {
             return Err(self.invalid(
                 "ride.q_travel",

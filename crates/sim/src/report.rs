@@ -252,128 +252,160 @@ pub fn write_plots(
     let rows = crate::sweep::rows(results);
     let controllers = e.controllers();
     let mut written = Vec::new();
-    let mut save = |name: String, svg: String| -> Result<(), SimError> {
-        let p = dir.join(name);
-        write_atomic(&p, svg.as_bytes())?;
-        written.push(p);
-        Ok(())
-    };
     for road in &e.sweep.roads {
-        let mut speeds: Vec<f64> = rows
+        write_road_plots(setup, &rows, road, &controllers, &dir, &mut written)?;
+    }
+    write_time_histories(results, &controllers, &dir, &mut written)?;
+    Ok(written)
+}
+
+/// Writes `dir/name` and lists it in `written`.
+fn save(written: &mut Vec<PathBuf>, dir: &Path, name: String, svg: String) -> Result<(), SimError> {
+    let p = dir.join(name);
+    write_atomic(&p, svg.as_bytes())?;
+    written.push(p);
+    Ok(())
+}
+
+/// Renders `fig` to `dir/name` and lists it in `written`.
+fn save_figure(
+    written: &mut Vec<PathBuf>,
+    dir: &Path,
+    name: String,
+    fig: &plots::Figure,
+) -> Result<(), SimError> {
+    let svg = plots::render_svg(fig).map_err(plot_err(&dir.join(&name)))?;
+    save(written, dir, name, svg)
+}
+
+/// One road's plots against speed: the report's metrics, the ride limit, the bump-stop
+/// contact, the matched R1 and the panel.
+fn write_road_plots(
+    setup: &Setup,
+    rows: &[SummaryRow],
+    road: &str,
+    controllers: &[crate::config::ControllerKind],
+    dir: &Path,
+    written: &mut Vec<PathBuf>,
+) -> Result<(), SimError> {
+    let mut speeds: Vec<f64> = rows
+        .iter()
+        .filter(|r| r.road == road)
+        .map(|r| r.speed_kmh)
+        .collect();
+    speeds.sort_by(f64::total_cmp);
+    speeds.dedup();
+    if speeds.is_empty() {
+        return Ok(());
+    }
+    let value = |c: &str, v: f64, m: Metric| -> f64 {
+        rows.iter()
+            .find(|r| r.road == road && r.controller == c && r.speed_kmh == v)
+            .map_or(f64::NAN, |r| match m {
+                Metric::NormalisedResponse => r.j_y_hat,
+                Metric::RmsForce => r.rms_force_n,
+                Metric::RmsPower => r.rms_power_w,
+                Metric::ForceEffectiveness => r.e_force_per_n.unwrap_or(f64::NAN),
+                Metric::PowerEffectiveness => r.e_power_per_w.unwrap_or(f64::NAN),
+            })
+    };
+    let mut figs = Vec::new();
+    for m in Metric::ALL {
+        // The open loop has no force, and its normalised response is 1 by definition:
+        // it is the dashed reference line of that plot, not a series of its own.
+        let series: Vec<(String, Vec<f64>)> = controllers
             .iter()
-            .filter(|r| &r.road == road)
-            .map(|r| r.speed_kmh)
-            .collect();
-        speeds.sort_by(f64::total_cmp);
-        speeds.dedup();
-        if speeds.is_empty() {
-            continue;
-        }
-        let value = |c: &str, v: f64, m: Metric| -> f64 {
-            rows.iter()
-                .find(|r| &r.road == road && r.controller == c && r.speed_kmh == v)
-                .map_or(f64::NAN, |r| match m {
-                    Metric::NormalisedResponse => r.j_y_hat,
-                    Metric::RmsForce => r.rms_force_n,
-                    Metric::RmsPower => r.rms_power_w,
-                    Metric::ForceEffectiveness => r.e_force_per_n.unwrap_or(f64::NAN),
-                    Metric::PowerEffectiveness => r.e_power_per_w.unwrap_or(f64::NAN),
-                })
-        };
-        let mut figs = Vec::new();
-        for m in Metric::ALL {
-            // The open loop has no force, and its normalised response is 1 by definition:
-            // it is the dashed reference line of that plot, not a series of its own.
-            let series: Vec<(String, Vec<f64>)> = controllers
-                .iter()
-                .filter(|c| c.name() != "passive")
-                .map(|c| {
-                    (
-                        label(c.name()),
-                        speeds.iter().map(|&v| value(c.name(), v, m)).collect(),
-                    )
-                })
-                .collect();
-            if series.is_empty() {
-                continue;
-            }
-            let fig = m.figure(road, &speeds, &series);
-            let file = format!("{road}_{}.svg", m.name().replace([' ', '-'], "_"));
-            let p = dir.join(&file);
-            save(file, plots::render_svg(&fig).map_err(plot_err(&p))?)?;
-            figs.push(fig);
-        }
-        // The ride limit (every controller, the open loop included) and the bump-stop
-        // contact against speed.
-        let limits = ride_limits(setup, &rows)?;
-        let per_controller = |f: &dyn Fn(&SummaryRow) -> f64| -> Vec<(String, Vec<f64>)> {
-            controllers
-                .iter()
-                .map(|c| {
-                    let y = speeds
-                        .iter()
-                        .map(|&v| {
-                            rows.iter()
-                                .find(|r| {
-                                    &r.road == road && r.controller == c.name() && r.speed_kmh == v
-                                })
-                                .map_or(f64::NAN, f)
-                        })
-                        .collect();
-                    (label(c.name()), y)
-                })
-                .collect()
-        };
-        let limit_of: Vec<Option<f64>> = controllers
-            .iter()
+            .filter(|c| c.name() != "passive")
             .map(|c| {
-                limits
-                    .iter()
-                    .find(|l| &l.road == road && l.controller == c.name())
-                    .and_then(|l| l.speed_kmh)
+                (
+                    label(c.name()),
+                    speeds.iter().map(|&v| value(c.name(), v, m)).collect(),
+                )
             })
             .collect();
-        let ap = plots::absorbed_power_figure(
-            road,
-            &speeds,
-            &per_controller(&|r| r.absorbed_power_w),
-            &limit_of,
-        );
-        let file = format!("{road}_absorbed_power.svg");
-        let p = dir.join(&file);
-        save(file, plots::render_svg(&ap).map_err(plot_err(&p))?)?;
-        let stops = plots::stop_contact_figure(
-            road,
-            &speeds,
-            &per_controller(&|r| r.stop_contact_fraction),
-        );
-        let file = format!("{road}_stop_contact.svg");
-        let p = dir.join(&file);
-        save(file, plots::render_svg(&stops).map_err(plot_err(&p))?)?;
-        if let Some(to) = setup.experiment.response_match.to {
-            // The report's protocol: the R1 each matched controller was given per speed.
-            let matched: Vec<(String, Vec<f64>)> =
-                per_controller(&|r| r.response_match.map_or(f64::NAN, |m| m.r1))
-                    .into_iter()
-                    .zip(&controllers)
-                    .filter(|(_, c)| c.has_scalar_r1() && **c != to)
-                    .map(|(s, _)| s)
-                    .collect();
-            let fig = plots::matched_r1_figure(road, &label(to.name()), &speeds, &matched);
-            let file = format!("{road}_matched_r1.svg");
-            let p = dir.join(&file);
-            save(file, plots::render_svg(&fig).map_err(plot_err(&p))?)?;
+        if series.is_empty() {
+            continue;
         }
-        if figs.len() >= 4 {
-            // The report's four panels, then the ride limit beside the contact.
-            let mut panel = figs[..4].to_vec();
-            panel.push(ap);
-            panel.push(stops);
-            let p = dir.join(format!("{road}_panel.svg"));
-            let svg = plots::panel_svg(&panel, 2).map_err(plot_err(&p))?;
-            save(format!("{road}_panel.svg"), svg)?;
-        }
+        let fig = m.figure(road, &speeds, &series);
+        let file = format!("{road}_{}.svg", m.name().replace([' ', '-'], "_"));
+        save_figure(written, dir, file, &fig)?;
+        figs.push(fig);
     }
+    // The ride limit (every controller, the open loop included) and the bump-stop
+    // contact against speed.
+    let limits = ride_limits(setup, rows)?;
+    let per_controller = |f: &dyn Fn(&SummaryRow) -> f64| -> Vec<(String, Vec<f64>)> {
+        controllers
+            .iter()
+            .map(|c| {
+                let y = speeds
+                    .iter()
+                    .map(|&v| {
+                        rows.iter()
+                            .find(|r| {
+                                r.road == road && r.controller == c.name() && r.speed_kmh == v
+                            })
+                            .map_or(f64::NAN, f)
+                    })
+                    .collect();
+                (label(c.name()), y)
+            })
+            .collect()
+    };
+    let limit_of: Vec<Option<f64>> = controllers
+        .iter()
+        .map(|c| {
+            limits
+                .iter()
+                .find(|l| l.road == road && l.controller == c.name())
+                .and_then(|l| l.speed_kmh)
+        })
+        .collect();
+    let ap = plots::absorbed_power_figure(
+        road,
+        &speeds,
+        &per_controller(&|r| r.absorbed_power_w),
+        &limit_of,
+    );
+    let file = format!("{road}_absorbed_power.svg");
+    save_figure(written, dir, file, &ap)?;
+    let stops =
+        plots::stop_contact_figure(road, &speeds, &per_controller(&|r| r.stop_contact_fraction));
+    let file = format!("{road}_stop_contact.svg");
+    save_figure(written, dir, file, &stops)?;
+    if let Some(to) = setup.experiment.response_match.to {
+        // The report's protocol: the R1 each matched controller was given per speed.
+        let matched: Vec<(String, Vec<f64>)> =
+            per_controller(&|r| r.response_match.map_or(f64::NAN, |m| m.r1))
+                .into_iter()
+                .zip(controllers)
+                .filter(|(_, c)| c.has_scalar_r1() && **c != to)
+                .map(|(s, _)| s)
+                .collect();
+        let fig = plots::matched_r1_figure(road, &label(to.name()), &speeds, &matched);
+        let file = format!("{road}_matched_r1.svg");
+        save_figure(written, dir, file, &fig)?;
+    }
+    if figs.len() >= 4 {
+        // The report's four panels, then the ride limit beside the contact.
+        let mut panel = figs[..4].to_vec();
+        panel.push(ap);
+        panel.push(stops);
+        let p = dir.join(format!("{road}_panel.svg"));
+        let svg = plots::panel_svg(&panel, 2).map_err(plot_err(&p))?;
+        save(written, dir, format!("{road}_panel.svg"), svg)?;
+    }
+    Ok(())
+}
+
+/// The time histories of the logged speeds (pitch, body acceleration, roll, front-left
+/// force).
+fn write_time_histories(
+    results: &[GroupResult],
+    controllers: &[crate::config::ControllerKind],
+    dir: &Path,
+    written: &mut Vec<PathBuf>,
+) -> Result<(), SimError> {
     let deg = 180.0 / std::f64::consts::PI;
     let g = vehicle_dyn::GRAVITY_MPS2;
     for r in results.iter().filter(|r| !r.traces.is_empty()) {
@@ -388,7 +420,7 @@ pub fn write_plots(
             let series: Vec<(String, Vec<f64>)> = r
                 .traces
                 .iter()
-                .zip(&controllers)
+                .zip(controllers)
                 .filter(|(_, c)| resp != Response::ActuatorForce || c.name() != "passive")
                 .map(|(t, c)| {
                     let v: Vec<f64> = match resp {
@@ -407,11 +439,10 @@ pub fn write_plots(
             }
             let fig = resp.figure(&r.group.road, r.group.speed_kmh, t_s, &series);
             let name = format!("{stem}_{file}.svg");
-            let p = dir.join(&name);
-            save(name, plots::render_svg(&fig).map_err(plot_err(&p))?)?;
+            save_figure(written, dir, name, &fig)?;
         }
     }
-    Ok(written)
+    Ok(())
 }
 
 /// Legend label of a controller (the plot palette keys on these words).

@@ -194,6 +194,91 @@ fn semi_active_id(e: &Experiment) -> bool {
         && e.identification.on_driven_vehicle
 }
 
+/// A model's one-step fit on held-out data.
+fn score(
+    model: &gpc_core::ArxModel,
+    u: &faer::Mat<f64>,
+    y: &faer::Mat<f64>,
+    d: &faer::Mat<f64>,
+) -> Result<HeldOutFit, SimError> {
+    HeldOutFit::of(model, u, y, d).map_err(|source| SimError::Identification {
+        what: "held-out fit".into(),
+        source,
+    })
+}
+
+/// bGPC's models of the MR vehicle (with the road and implicit), from the ride experiment
+/// when it is shared (`shared`: its data, held-out data and model), else from their own,
+/// with their held-out fits.
+fn damper_models(
+    e: &Experiment,
+    vehicle: &Vehicle,
+    shared: Option<(IdData, IdData, gpc_core::ArxModel)>,
+    held_out: &mut BTreeMap<String, HeldOutFit>,
+) -> Result<identification::DamperModels, SimError> {
+    let id = &e.identification;
+    let next = id.seed.wrapping_add(1);
+    // On the MR vehicle whatever `actuator.kind` says: bGPC always drives the damper.
+    let (d, h) = match shared {
+        Some((data, h, with_road)) => (
+            identification::DamperModels {
+                with_road,
+                implicit: identification::fit_damper_implicit(e, &data)?,
+            },
+            h,
+        ),
+        None => {
+            let samples = e.ride.identification_samples;
+            let dt = e.vehicle.control_period_s;
+            let needed = id.speed_kmh / 3.6 * dt * samples as f64 + vehicle.wheelbase_m();
+            let road = roads::build(e, &id.road, needed)?;
+            let sim = |seed| {
+                identification::simulate_semi_active_with(
+                    e,
+                    vehicle,
+                    &vehicle.damper_sensors,
+                    &road,
+                    samples,
+                    seed,
+                )
+            };
+            (identification::fit_damper(e, &sim(id.seed)?)?, sim(next)?)
+        }
+    };
+    let none = faer::Mat::<f64>::zeros(h.u.nrows(), 0);
+    held_out.insert(
+        "bgpc".to_owned(),
+        score(&d.with_road, &h.u, &h.y_ride, &h.d)?,
+    );
+    held_out.insert(
+        "bgpc-implicit".to_owned(),
+        score(&d.implicit, &h.u, &h.y_ride, &none)?,
+    );
+    Ok(d)
+}
+
+/// The report's bilinear model (coil currents), with its held-out fit.
+fn bilinear_model(
+    e: &Experiment,
+    vehicle: &Vehicle,
+    held_out: &mut BTreeMap<String, HeldOutFit>,
+) -> Result<gpc_core::ArxModel, SimError> {
+    let id = &e.identification;
+    let next = id.seed.wrapping_add(1);
+    let dt = e.vehicle.control_period_s;
+    let l = identification::bilinear_samples(e, vehicle.n_corners(), vehicle.sensors.len());
+    let needed = id.speed_kmh / 3.6 * dt * l as f64 + vehicle.wheelbase_m();
+    let road = roads::build(e, &id.road, needed)?;
+    let data = identification::simulate_bilinear(e, vehicle, &road)?;
+    let model = identification::fit_bilinear(e, &data)?;
+    let mut x = e.clone();
+    x.identification.seed = next;
+    let h = identification::simulate_bilinear(&x, vehicle, &road)?;
+    let none = faer::Mat::<f64>::zeros(h.u.nrows(), 0);
+    held_out.insert("bilinear".to_owned(), score(&model, &h.u, &h.y, &none)?);
+    Ok(model)
+}
+
 fn identify_cached(e: &Experiment, vehicle: &Vehicle) -> Result<Arc<IdentifiedModels>, SimError> {
     let key = id_key(e);
     if let Some(m) = cache().lock().ok().and_then(|c| c.get(&key).cloned()) {
@@ -230,17 +315,6 @@ fn identify_cached(e: &Experiment, vehicle: &Vehicle) -> Result<Arc<IdentifiedMo
         experiment(id.samples, id.seed)?
     };
     let mut held_out = BTreeMap::new();
-    fn score(
-        model: &gpc_core::ArxModel,
-        u: &faer::Mat<f64>,
-        y: &faer::Mat<f64>,
-        d: &faer::Mat<f64>,
-    ) -> Result<HeldOutFit, SimError> {
-        HeldOutFit::of(model, u, y, d).map_err(|source| SimError::Identification {
-            what: "held-out fit".into(),
-            source,
-        })
-    }
     // On the MR vehicle with the semi-active ride law, the ride experiment is bGPC's too
     // (same channels, samples, seed and road): its data and model are shared, not redone.
     let ride_is_damper = simulated && semi_active_id(e) && e.ride.semi_active_passivity;
@@ -279,57 +353,10 @@ fn identify_cached(e: &Experiment, vehicle: &Vehicle) -> Result<Arc<IdentifiedMo
         );
     }
     if needs_damper_model(e) {
-        // On the MR vehicle whatever `actuator.kind` says: bGPC always drives the damper.
-        let (d, h) = match shared {
-            Some((data, h, with_road)) => (
-                identification::DamperModels {
-                    with_road,
-                    implicit: identification::fit_damper_implicit(e, &data)?,
-                },
-                h,
-            ),
-            None => {
-                let samples = e.ride.identification_samples;
-                let dt = e.vehicle.control_period_s;
-                let needed = id.speed_kmh / 3.6 * dt * samples as f64 + vehicle.wheelbase_m();
-                let road = roads::build(e, &id.road, needed)?;
-                let sim = |seed| {
-                    identification::simulate_semi_active_with(
-                        e,
-                        vehicle,
-                        &vehicle.damper_sensors,
-                        &road,
-                        samples,
-                        seed,
-                    )
-                };
-                (identification::fit_damper(e, &sim(id.seed)?)?, sim(next)?)
-            }
-        };
-        let none = faer::Mat::<f64>::zeros(h.u.nrows(), 0);
-        held_out.insert(
-            "bgpc".to_owned(),
-            score(&d.with_road, &h.u, &h.y_ride, &h.d)?,
-        );
-        held_out.insert(
-            "bgpc-implicit".to_owned(),
-            score(&d.implicit, &h.u, &h.y_ride, &none)?,
-        );
-        models.damper = Some(d);
+        models.damper = Some(damper_models(e, vehicle, shared, &mut held_out)?);
     }
     if e.controllers().contains(&ControllerKind::Bgpc) && e.bgpc.form == BgpcForm::Current {
-        let dt = e.vehicle.control_period_s;
-        let l = identification::bilinear_samples(e, vehicle.n_corners(), vehicle.sensors.len());
-        let needed = id.speed_kmh / 3.6 * dt * l as f64 + vehicle.wheelbase_m();
-        let road = roads::build(e, &id.road, needed)?;
-        let data = identification::simulate_bilinear(e, vehicle, &road)?;
-        let model = identification::fit_bilinear(e, &data)?;
-        let mut x = e.clone();
-        x.identification.seed = next;
-        let h = identification::simulate_bilinear(&x, vehicle, &road)?;
-        let none = faer::Mat::<f64>::zeros(h.u.nrows(), 0);
-        held_out.insert("bilinear".to_owned(), score(&model, &h.u, &h.y, &none)?);
-        models.bilinear = Some(model);
+        models.bilinear = Some(bilinear_model(e, vehicle, &mut held_out)?);
     }
     models.held_out = held_out;
     let models = Arc::new(models);

@@ -200,24 +200,12 @@ fn check_len(
     }
 }
 
-/// Computes every metric of one run (`docs/design.md` §13.1) from its logged signals.
-///
-/// The three objectives share one pass with one ℒ per objective, each from zero state; a_w,
-/// VDV and absorbed power filter `body_accel_mps2` at the same fs = 1/Δt (Wk without Hl at
-/// 100 Hz, see [`super::iso2631_wk`]). Nothing is allocated beyond the filters' few sections.
-///
-/// # Errors
-/// [`MetricsError::InvalidTimeStep`]; [`MetricsError::InvalidDimension`] for zero outputs or
-/// corners; [`MetricsError::Empty`] for no samples; [`MetricsError::LengthMismatch`] naming
-/// the field whose length disagrees with N and the dimensions; [`MetricsError::NonFinite`]
-/// naming the field, sample and channel; [`MetricsError::InvalidElement`] for a negative Q1
-/// weight or a non-positive static load; the filters' errors when 1/Δt is too low (≤ 25 Hz
-/// for Wk).
-pub fn run_metrics(s: &RunSignals<'_>) -> Result<RunMetrics, MetricsError> {
+/// The signals' time step, sizes, lengths and finiteness, and the weights' and static
+/// loads' signs.
+fn check_signals(s: &RunSignals<'_>) -> Result<(), MetricsError> {
     if !(s.dt_s.is_finite() && s.dt_s > 0.0) {
         return Err(MetricsError::InvalidTimeStep { dt_s: s.dt_s });
     }
-    let fs = 1.0 / s.dt_s;
     let (m, nc) = (s.n_outputs, s.n_corners);
     if m == 0 {
         return Err(MetricsError::InvalidDimension { name: "n_outputs" });
@@ -266,6 +254,27 @@ pub fn run_metrics(s: &RunSignals<'_>) -> Result<RunMetrics, MetricsError> {
             reason: "must be > 0 (it scales the dynamic tire load)",
         });
     }
+    Ok(())
+}
+
+/// Computes every metric of one run (`docs/design.md` §13.1) from its logged signals.
+///
+/// The three objectives share one pass with one ℒ per objective, each from zero state; a_w,
+/// VDV and absorbed power filter `body_accel_mps2` at the same fs = 1/Δt (Wk without Hl at
+/// 100 Hz, see [`super::iso2631_wk`]). Nothing is allocated beyond the filters' few sections.
+///
+/// # Errors
+/// [`MetricsError::InvalidTimeStep`]; [`MetricsError::InvalidDimension`] for zero outputs or
+/// corners; [`MetricsError::Empty`] for no samples; [`MetricsError::LengthMismatch`] naming
+/// the field whose length disagrees with N and the dimensions; [`MetricsError::NonFinite`]
+/// naming the field, sample and channel; [`MetricsError::InvalidElement`] for a negative Q1
+/// weight or a non-positive static load; the filters' errors when 1/Δt is too low (≤ 25 Hz
+/// for Wk).
+pub fn run_metrics(s: &RunSignals<'_>) -> Result<RunMetrics, MetricsError> {
+    check_signals(s)?;
+    let fs = 1.0 / s.dt_s;
+    let (m, nc) = (s.n_outputs, s.n_corners);
+    let n = s.body_accel_mps2.len();
 
     let mut lpf_y = SosFilter::new(OBJECTIVE_LPF_ORDER, OBJECTIVE_LPF_CUTOFF_HZ, fs)?;
     let mut lpf_f = lpf_y.clone();
