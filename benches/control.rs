@@ -44,7 +44,8 @@ fn signals() -> Signals {
     }
 }
 
-fn bench(c: &mut Criterion) {
+/// Linear GPC: the gains at the report's size and one step.
+fn bench_linear(c: &mut Criterion) {
     let model = report_model(false);
     let settings = GpcSettings::default();
     c.bench_function("control/gains_report_size", |b| {
@@ -61,7 +62,15 @@ fn bench(c: &mut Criterion) {
             black_box(ctrl.step(&sig.y[k], &sig.d[k], &preview).unwrap()[0])
         });
     });
+}
 
+/// Constrained GPC: inactive and active force limits and output bounds.
+fn bench_constrained(c: &mut Criterion) {
+    let model = report_model(false);
+    let gains = GpcGains::new(&model, &GpcSettings::default()).unwrap();
+    let sig = signals();
+    let preview = vec![0.003; 32];
+    let mut k = 0;
     // Constrained, no constraint binds: limits far above the commands.
     let mut loose =
         ConstrainedGpc::new(gains.clone(), ConstraintSettings::symmetric(4, 1e12)).unwrap();
@@ -207,7 +216,10 @@ fn bench(c: &mut Criterion) {
         "constrained QP bench: {solved} steps solved the QP (limit {:.3e})",
         0.2 * typical
     );
+}
 
+/// bGPC in coil currents: one Gauss–Newton step in closed loop.
+fn bench_bilinear(c: &mut Criterion) {
     let bmodel = report_model(true);
     let bsettings = BilinearSettings {
         gpc: GpcSettings::default()
@@ -245,7 +257,11 @@ fn bench(c: &mut Criterion) {
         });
     });
     eprintln!("bGPC iterations histogram [0..5, fell back]: {iters:?}");
+}
 
+/// bGPC in damping coefficients, at the report's size and the shipped one.
+fn bench_coefficient(c: &mut Criterion) {
+    let sig = signals();
     // bGPC in damping coefficients: at the report's size (3 body outputs and the 4 stroke
     // velocities, h_p = h_d = 8, one move per sample) and at the size ridectl ships
     // (the ride model's 11 outputs, h_p = h_d = 100, 10 blocked moves).
@@ -339,5 +355,11 @@ impl ArxPlant {
     }
 }
 
-criterion_group!(benches, bench);
+criterion_group!(
+    benches,
+    bench_linear,
+    bench_constrained,
+    bench_bilinear,
+    bench_coefficient
+);
 criterion_main!(benches);
