@@ -11,6 +11,7 @@
 
 pub mod control;
 mod error;
+mod experiment;
 pub mod ident;
 #[allow(unsafe_code)]
 pub mod kernels;

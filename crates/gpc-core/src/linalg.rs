@@ -118,14 +118,6 @@ fn inv_norm1_estimate_from(
 pub(crate) use crate::kernels::ice::triangular_condition_ice;
 pub(crate) use crate::kernels::sums::{Summand, interleaved_sums};
 
-/// Deterministic values in [−0.5, 0.5) without a random number generator, for tests.
-#[cfg(test)]
-pub(crate) fn test_values(len: usize, salt: usize) -> Vec<f64> {
-    (0..len)
-        .map(|i| (((i + 1) * 7919 + salt * 104_729) % 1000) as f64 / 1000.0 - 0.5)
-        .collect()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -2,10 +2,26 @@
 
 use crate::Experiment;
 use crate::error::IdentificationError;
-use crate::ident::data::check_experiment;
-use crate::ident::spec::SolverUsed;
+use crate::experiment::check_experiment;
 use faer::{Mat, MatMut, MatRef};
 use serde::{Deserialize, Serialize};
+
+/// The solver that actually produced a result.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SolverUsed {
+    /// Cholesky of the block-Hankel Gram matrix plus iterative refinement on the data.
+    GramCholesky,
+    /// Cholesky of an accumulated Gram matrix without access to the data (streaming).
+    StreamingCholesky,
+    /// Truncated symmetric eigendecomposition of an accumulated, rank-deficient Gram matrix.
+    StreamingEigen,
+    /// Householder QR with column pivoting, full rank.
+    ColPivQr,
+    /// Column-pivoted QR followed by a complete orthogonal decomposition: the
+    /// minimum-norm solution of a rank-deficient problem.
+    CompleteOrthogonal,
+}
 
 /// How well an identified model fits its own data.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

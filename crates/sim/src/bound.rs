@@ -33,8 +33,8 @@ use crate::roads::{self, Road};
 use crate::run::RunSpec;
 use crate::setup::Setup;
 use crate::summary::{SummaryRow, fmt_speed};
-use crate::sweep::trace_metrics;
 use crate::trace::Trace;
+use crate::trace::trace_metrics;
 use crate::vehicle::VehicleParams;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{

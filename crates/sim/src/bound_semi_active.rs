@@ -41,8 +41,8 @@ use crate::roads::Road;
 use crate::run::RunSpec;
 use crate::setup::Setup;
 use crate::summary::{SummaryRow, fmt_speed};
-use crate::sweep::trace_metrics;
 use crate::trace::Trace;
+use crate::trace::trace_metrics;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus,

@@ -16,7 +16,7 @@ use crate::config::{ControllerKind, Experiment};
 use crate::error::{ConfigError, SimError};
 use crate::run::{RunSpec, run};
 use crate::setup::Setup;
-use crate::sweep::trace_metrics;
+use crate::trace::trace_metrics;
 use crate::vehicle::{Vehicle, VehicleParams};
 
 /// What the calibration found.

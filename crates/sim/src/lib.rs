@@ -38,6 +38,7 @@ pub mod setup;
 pub mod summary;
 pub mod sweep;
 pub mod trace;
+pub mod units;
 pub mod vehicle;
 
 pub use config::{ControllerKind, Experiment};

@@ -14,8 +14,8 @@ use crate::error::SimError;
 use crate::metrics::RunMetrics;
 use crate::run::{RunSpec, run_with};
 use crate::setup::Setup;
-use crate::sweep::trace_metrics;
 use crate::trace::Trace;
+use crate::trace::trace_metrics;
 use serde::{Deserialize, Serialize};
 
 /// How a response match ended.

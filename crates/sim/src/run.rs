@@ -39,7 +39,7 @@ impl RunSpec {
         format!(
             "{} {} km/h {}",
             self.road_name,
-            crate::summary::fmt_speed(self.speed_kmh),
+            crate::units::fmt_speed(self.speed_kmh),
             self.controller.name()
         )
     }

@@ -6,16 +6,7 @@ use crate::metrics::{CornerContact, RunMetrics, normalised};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// A speed in km/h as it appears in file names, labels and tables (`50`, `52.5`).
-#[must_use]
-pub fn fmt_speed(kmh: f64) -> String {
-    let r = (kmh * 1000.0).round() / 1000.0;
-    if (r - r.round()).abs() < 1e-9 {
-        format!("{}", r.round() as i64)
-    } else {
-        format!("{r}")
-    }
-}
+pub use crate::units::fmt_speed;
 
 /// One run's metrics with the open loop's at the same road and speed.
 ///
@@ -94,7 +85,7 @@ pub struct SummaryRow {
     /// What a constrained law did over the run (QP solves, fallbacks, output-bound slack);
     /// JSON only, absent for the other laws.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub law: Option<crate::run::LawStats>,
+    pub law: Option<crate::laws::LawStats>,
     /// The response match that chose this run's R1 (`[response_match]`), if any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub response_match: Option<crate::matching::ResponseMatch>,

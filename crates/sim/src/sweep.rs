@@ -11,7 +11,7 @@
 use crate::config::ControllerKind;
 use crate::error::SimError;
 use crate::matching::{ResponseMatch, match_response};
-use crate::metrics::{RunMetrics, RunSignals, run_metrics};
+use crate::metrics::RunMetrics;
 use crate::run::{RunSpec, run};
 use crate::setup::Setup;
 use crate::summary::{SummaryRow, fmt_speed};
@@ -116,38 +116,13 @@ pub fn is_logged(setup: &Setup, speed_kmh: f64) -> bool {
         .any(|&s| fmt_speed(s) == fmt_speed(speed_kmh))
 }
 
-/// The metrics of a trace (J_y weighted with the experiment's Q1).
-///
-/// # Errors
-/// The metrics reject the signals (non-finite samples).
-pub fn trace_metrics(setup: &Setup, t: &Trace) -> Result<RunMetrics, SimError> {
-    let q1 = &setup.experiment.gpc.q1;
-    run_metrics(&RunSignals {
-        dt_s: t.dt_s,
-        outputs: &t.outputs,
-        n_outputs: t.n_outputs,
-        q1_diag: q1,
-        forces_n: &t.force_n,
-        stroke_velocity_mps: &t.stroke_velocity_mps,
-        n_corners: t.n_corners,
-        body_accel_mps2: &t.body_accel_mps2,
-        driver_accel_mps2: &t.driver_accel_mps2,
-        stop_force_n: &t.stop_force_n,
-        travel_m: &t.stroke_m,
-        tire_force_n: &t.tire_force_n,
-        static_wheel_load_n: &t.static_wheel_load_n,
-    })
-    .map_err(|e| SimError::Metrics {
-        run: t.label.clone(),
-        message: e.to_string(),
-    })
-}
+pub use crate::trace::trace_metrics;
 
 /// One finished run of a group: what its summary row needs, and its time history only
 /// when the group is logged (a long run's trace is megabytes).
 struct Done {
     steps: usize,
-    law: crate::run::LawStats,
+    law: crate::laws::LawStats,
     metrics: RunMetrics,
     matched: Option<ResponseMatch>,
     trace: Option<Trace>,

@@ -46,10 +46,10 @@ pub struct Trace {
     /// Static wheel load per corner, N.
     pub static_wheel_load_n: Vec<f64>,
     /// What a constrained law did over the run (zeros for the other laws).
-    pub law: crate::run::LawStats,
-    /// Per step, what the constrained law did ([`crate::run::QpStep`]; `None` for the other
+    pub law: crate::laws::LawStats,
+    /// Per step, what the constrained law did ([`crate::laws::QpStep`]; `None` for the other
     /// laws, stored only for them, so empty otherwise).
-    pub qp: Vec<crate::run::QpStep>,
+    pub qp: Vec<crate::laws::QpStep>,
 }
 
 /// Mutable view of one step being recorded.
@@ -117,7 +117,7 @@ impl Trace {
             stop_force_n: v(n_corners),
             current_a: v(n_corners),
             static_wheel_load_n: vec![0.0; n_corners],
-            law: crate::run::LawStats::default(),
+            law: crate::laws::LawStats::default(),
             qp: Vec::new(),
         }
     }
@@ -178,4 +178,34 @@ impl Trace {
             current_a: &mut self.current_a[c..c + nc],
         }
     }
+}
+
+/// The metrics of a trace (J_y weighted with the experiment's Q1).
+///
+/// # Errors
+/// The metrics reject the signals (non-finite samples).
+pub fn trace_metrics(
+    setup: &crate::setup::Setup,
+    t: &Trace,
+) -> Result<crate::metrics::RunMetrics, crate::error::SimError> {
+    let q1 = &setup.experiment.gpc.q1;
+    crate::metrics::run_metrics(&crate::metrics::RunSignals {
+        dt_s: t.dt_s,
+        outputs: &t.outputs,
+        n_outputs: t.n_outputs,
+        q1_diag: q1,
+        forces_n: &t.force_n,
+        stroke_velocity_mps: &t.stroke_velocity_mps,
+        n_corners: t.n_corners,
+        body_accel_mps2: &t.body_accel_mps2,
+        driver_accel_mps2: &t.driver_accel_mps2,
+        stop_force_n: &t.stop_force_n,
+        travel_m: &t.stroke_m,
+        tire_force_n: &t.tire_force_n,
+        static_wheel_load_n: &t.static_wheel_load_n,
+    })
+    .map_err(|e| crate::error::SimError::Metrics {
+        run: t.label.clone(),
+        message: e.to_string(),
+    })
 }

@@ -103,7 +103,7 @@ pub enum StepError {
 pub enum SensorError {
     /// The plant has no such quantity (e.g. roll on a quarter car, or a corner out of range).
     #[error("the plant does not provide the quantity {0:?}")]
-    Unsupported(crate::plant::Quantity),
+    Unsupported(crate::quantity::Quantity),
     /// The output slice has the wrong length.
     #[error("sensor output: expected {expected} entries, got {got}")]
     Length {

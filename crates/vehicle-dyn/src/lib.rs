@@ -34,6 +34,7 @@ pub mod kernels;
 pub mod linear;
 pub mod params;
 pub mod plant;
+pub mod quantity;
 pub mod quarter_car;
 pub mod road;
 pub mod sensors;
@@ -44,7 +45,8 @@ pub use full_car::FullCar;
 pub use integrate::Integrator;
 pub use linear::{LinearModel, Mode};
 pub use params::{CornerParams, FullCarParams, QuarterCarParams, SuspensionParams, TireParams};
-pub use plant::{Corner, Plant, Quantity};
+pub use plant::Plant;
+pub use quantity::{Corner, Quantity, QuantitySource};
 pub use quarter_car::QuarterCar;
 pub use sensors::{SensorChannel, SensorModel};
 

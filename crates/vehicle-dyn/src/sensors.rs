@@ -2,7 +2,7 @@
 
 use crate::GRAVITY_MPS2;
 use crate::error::SensorError;
-use crate::plant::{Plant, Quantity};
+use crate::quantity::{Quantity, QuantitySource};
 
 /// One sensor channel: a quantity and the factor from SI to the reported unit.
 #[derive(Debug, Clone, PartialEq)]
@@ -114,7 +114,11 @@ impl SensorModel {
         self.channels.is_empty()
     }
     /// Measure every channel into `out` (length = number of channels); allocates nothing.
-    pub fn measure(&self, plant: &dyn Plant, out: &mut [f64]) -> Result<(), SensorError> {
+    pub fn measure(
+        &self,
+        plant: &(impl QuantitySource + ?Sized),
+        out: &mut [f64],
+    ) -> Result<(), SensorError> {
         if out.len() != self.channels.len() {
             return Err(SensorError::Length {
                 expected: self.channels.len(),
@@ -123,7 +127,7 @@ impl SensorModel {
         }
         for (o, c) in out.iter_mut().zip(&self.channels) {
             *o = plant
-                .quantity(c.quantity)
+                .quantity_of_plant(c.quantity)
                 .ok_or(SensorError::Unsupported(c.quantity))?
                 * c.scale;
         }

@@ -16,22 +16,7 @@ pub enum LstsqMethod {
     Qr,
 }
 
-/// The solver that actually produced a result.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum SolverUsed {
-    /// Cholesky of the block-Hankel Gram matrix plus iterative refinement on the data.
-    GramCholesky,
-    /// Cholesky of an accumulated Gram matrix without access to the data (streaming).
-    StreamingCholesky,
-    /// Truncated symmetric eigendecomposition of an accumulated, rank-deficient Gram matrix.
-    StreamingEigen,
-    /// Householder QR with column pivoting, full rank.
-    ColPivQr,
-    /// Column-pivoted QR followed by a complete orthogonal decomposition: the
-    /// minimum-norm solution of a rank-deficient problem.
-    CompleteOrthogonal,
-}
+pub use crate::model::SolverUsed;
 
 /// The ARX structure to identify and the numerical options.
 ///

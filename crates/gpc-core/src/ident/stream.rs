@@ -1,9 +1,10 @@
 //! Streaming identification: an accumulator of the extended Gram matrix.
 
-use super::data::{Experiment, channel_scale, check_experiment, fill_slot};
+use super::data::{Experiment, channel_scale, fill_slot};
 use super::solve::{self, Solution, cholesky, cholesky_solve, factor_condition, normal_equations};
 use super::spec::{ArxSpec, Layout, SolverUsed};
 use crate::error::IdentificationError;
+use crate::experiment::check_experiment;
 use crate::model::ArxModel;
 use faer::{Mat, MatRef, Side};
 

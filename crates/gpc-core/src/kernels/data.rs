@@ -192,7 +192,7 @@ mod tests {
     #[test]
     fn column_sums_equal_plain_sums() {
         for len in [0, 1, 7, 8, 9, 31, 32, 33, 63, 64, 65, 400] {
-            let v = crate::linalg::test_values(len, len);
+            let v = crate::kernels::test_values(len, len);
             let plain = (v.iter().sum::<f64>(), v.iter().map(|x| x * x).sum::<f64>());
             for (what, got) in [
                 ("dispatched", sum_and_sum_of_squares(&v)),

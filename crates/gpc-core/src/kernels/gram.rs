@@ -121,8 +121,7 @@ fn accumulate_body(z_segment: &[f64], nc: usize, p: usize, gram: &mut [f64], sum
     }
     // Window sums Σ_{k'} z_c(k'+b) from one running sum per channel, seeded by a single
     // row-major pass (a pass per channel would stream the whole buffer n_c times).
-    let s =
-        crate::linalg::interleaved_sums(&z_segment[p * nc..], nc, crate::linalg::Summand::Value);
+    let s = super::sums::interleaved_sums(&z_segment[p * nc..], nc, super::sums::Summand::Value);
     for (c, mut s) in s.into_iter().enumerate() {
         for b in (0..=p).rev() {
             sums[b * nc + c] += s;

@@ -124,3 +124,11 @@ pub(crate) fn multiversioned<B: Multiversioned>(body: B) -> B::Output {
 fn run_avx512<B: Multiversioned>(body: B) -> B::Output {
     body.run()
 }
+
+/// Deterministic values in [−0.5, 0.5) without a random number generator, for tests.
+#[cfg(test)]
+pub(crate) fn test_values(len: usize, salt: usize) -> Vec<f64> {
+    (0..len)
+        .map(|i| (((i + 1) * 7919 + salt * 104_729) % 1000) as f64 / 1000.0 - 0.5)
+        .collect()
+}

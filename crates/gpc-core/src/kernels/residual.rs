@@ -440,7 +440,7 @@ mod tests {
     use faer::linalg::matmul::matmul;
     use faer::{Accum, Mat, MatRef, Par};
 
-    use crate::linalg::test_values as values;
+    use crate::kernels::test_values as values;
 
     /// The residual against faer's GEMM on the strided view of the same samples, over
     /// shapes that exercise every block and tail: `n_ext` below, at and between multiples

@@ -608,7 +608,7 @@ mod tests {
     use super::*;
     use faer::Mat;
 
-    use crate::linalg::test_values as values;
+    use crate::kernels::test_values as values;
 
     /// `B Bᵀ + n·I`, an SPD matrix with a condition number of order ten, column-major.
     fn spd(n: usize, salt: usize) -> Vec<f64> {

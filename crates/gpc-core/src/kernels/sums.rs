@@ -98,7 +98,7 @@ mod x86_sums {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::linalg::test_values;
+    use crate::kernels::test_values;
 
     /// Interleaved sums against one plain sum per channel, for channel counts and lengths
     /// around the eight-record chunk; the AVX-512 kernel (where it runs) equals the
