@@ -16,6 +16,7 @@ pub mod baselines;
 pub mod bound;
 pub mod bound_semi_active;
 pub mod calibrate;
+pub mod columns;
 pub mod config;
 pub mod damper;
 pub mod error;

@@ -34,6 +34,26 @@ fn num(desc: &str) -> Value {
     json!({"type": "number", "description": desc})
 }
 
+/// The `/metrics` message's properties: every column of the metrics table
+/// ([`crate::columns`]) with its unit, then the JSON-only `extra` ones.
+fn metrics_properties(extra: Value) -> Value {
+    let mut p = serde_json::Map::new();
+    for c in &crate::columns::COLUMNS {
+        let v = match c.kind {
+            crate::columns::Kind::Text => json!({"type": "string", "description": c.description}),
+            crate::columns::Kind::Optional => {
+                json!({"type": ["number", "null"], "description": c.described()})
+            }
+            _ => num(&c.described()),
+        };
+        p.insert(c.name.to_owned(), v);
+    }
+    if let Value::Object(extra) = extra {
+        p.extend(extra);
+    }
+    Value::Object(p)
+}
+
 /// The schemas by name: (name, JSON Schema).
 #[must_use]
 pub fn schemas() -> Vec<(&'static str, Value)> {
@@ -100,26 +120,9 @@ pub fn schemas() -> Vec<(&'static str, Value)> {
             "ridectl.Metrics",
             obj(
                 "ridectl.Metrics",
-                json!({
-                    "road": {"type": "string"},
-                    "speed_kmh": num("vehicle speed, km/h"),
-                    "controller": {"type": "string"},
-                    "j_y": num("response objective J_y"),
-                    "j_y_hat": num("normalised response"),
-                    "rms_force_n": num("√J_F, N"),
-                    "rms_power_w": num("√J_P, W"),
-                    "peak_force_n": num("peak actuator force, N"),
-                    "absorbed_power_w": num("vertical absorbed power at the driver, W (6 W limit)"),
-                    "absorbed_power_cg_w": num("vertical absorbed power at the CG, W"),
-                    "iso_aw_mps2": num("ISO 2631-1 Wk-weighted RMS acceleration at the driver, m/s²"),
-                    "iso_aw_cg_mps2": num("ISO 2631-1 a_w at the CG, m/s²"),
-                    "vdv_mps175": num("vibration dose value at the driver, m/s^1.75"),
-                    "vdv_cg_mps175": num("vibration dose value at the CG, m/s^1.75"),
-                    "peak_driver_accel_mps2": num("peak |vertical acceleration| at the driver, m/s² (2.5 g obstacle limit)"),
-                    "stop_contact_fraction": num("fraction of the run on a bump/rebound stop, max over corners"),
-                    "peak_stop_force_n": num("peak |stop force|, max over corners, N"),
-                    "lift_off_fraction": num("fraction of the run with a tire lifted off, max over corners"),
-                    "rms_driver_accel_mps2": num("RMS vertical acceleration at the driver, m/s²"),
+                metrics_properties(json!({
+                    "law": {"type": "object", "description": "what a constrained or bilinear law did over the run (QP solves, fallbacks, slack, Gauss–Newton convergence); absent for the other laws"},
+                    "response_match": {"type": "object", "description": "the response match that chose this run's R1: target, R1, J_y ratio, status, runs"},
                     "corners": {
                         "type": "array",
                         "description": "contact metrics per corner (FL, FR, RL, RR)",
@@ -132,7 +135,7 @@ pub fn schemas() -> Vec<(&'static str, Value)> {
                             },
                         },
                     },
-                }),
+                })),
             ),
         ),
     ]

@@ -301,13 +301,7 @@ fn write_road_plots(
     let value = |c: &str, v: f64, m: Metric| -> f64 {
         rows.iter()
             .find(|r| r.road == road && r.controller == c && r.speed_kmh == v)
-            .map_or(f64::NAN, |r| match m {
-                Metric::NormalisedResponse => r.j_y_hat,
-                Metric::RmsForce => r.rms_force_n,
-                Metric::RmsPower => r.rms_power_w,
-                Metric::ForceEffectiveness => r.e_force_per_n.unwrap_or(f64::NAN),
-                Metric::PowerEffectiveness => r.e_power_per_w.unwrap_or(f64::NAN),
-            })
+            .map_or(f64::NAN, |r| m.value(r))
     };
     let mut figs = Vec::new();
     for m in Metric::ALL {

@@ -1,6 +1,7 @@
 //! Summary rows: one per road × speed × controller with every metric, written as CSV and
 //! JSON and read back (for `--resume` and `ridectl merge`).
 
+use crate::columns::COLUMNS;
 use crate::error::SimError;
 use crate::metrics::{CornerContact, RunMetrics, normalised};
 use serde::{Deserialize, Serialize};
@@ -14,7 +15,7 @@ pub use crate::units::fmt_speed;
 /// 1 Hz low-passed squared signals), `j_y_hat` eq 30, `e_force_per_n` / `e_power_per_w`
 /// eqs 31–32 with the RMS values (`docs/design.md` §13.1). Effectiveness is empty for the open
 /// loop.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Default, Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SummaryRow {
     /// Road name.
     pub road: String,
@@ -91,41 +92,8 @@ pub struct SummaryRow {
     pub response_match: Option<crate::matching::ResponseMatch>,
 }
 
-/// Column order of `summary.csv` (the field order of [`SummaryRow`], without `corners`).
-pub const CSV_COLUMNS: [&str; 32] = [
-    "road",
-    "speed_kmh",
-    "controller",
-    "steps",
-    "j_y",
-    "j_y_hat",
-    "j_f_n2",
-    "j_p_w2",
-    "rms_force_n",
-    "rms_power_w",
-    "e_force_per_n",
-    "e_power_per_w",
-    "peak_force_n",
-    "rms_body_accel_mps2",
-    "peak_body_accel_mps2",
-    "rms_travel_m",
-    "peak_travel_m",
-    "rms_dynamic_tire_load_ratio",
-    "peak_dynamic_tire_load_ratio",
-    "iso_aw_mps2",
-    "vdv_mps175",
-    "absorbed_power_w",
-    "absorbed_power_cg_w",
-    "iso_aw_cg_mps2",
-    "vdv_cg_mps175",
-    "peak_driver_accel_mps2",
-    "stop_contact_fraction",
-    "peak_stop_force_n",
-    "lift_off_fraction",
-    "rms_driver_accel_mps2",
-    "r1_matched",
-    "match_j_y_ratio",
-];
+/// Column order of `summary.csv` (the table in [`crate::columns`]).
+pub use crate::columns::CSV_COLUMNS;
 
 impl SummaryRow {
     /// A row from a run's metrics and the open loop's at the same road and speed.
@@ -186,42 +154,7 @@ impl SummaryRow {
     /// form, so a value read back is bit-identical.
     #[must_use]
     pub fn csv_cells(&self) -> Vec<String> {
-        let f = |v: f64| format!("{v:?}");
-        let o = |v: Option<f64>| v.map_or_else(String::new, f);
-        vec![
-            self.road.clone(),
-            f(self.speed_kmh),
-            self.controller.clone(),
-            self.steps.to_string(),
-            f(self.j_y),
-            f(self.j_y_hat),
-            f(self.j_f_n2),
-            f(self.j_p_w2),
-            f(self.rms_force_n),
-            f(self.rms_power_w),
-            o(self.e_force_per_n),
-            o(self.e_power_per_w),
-            f(self.peak_force_n),
-            f(self.rms_body_accel_mps2),
-            f(self.peak_body_accel_mps2),
-            f(self.rms_travel_m),
-            f(self.peak_travel_m),
-            f(self.rms_dynamic_tire_load_ratio),
-            f(self.peak_dynamic_tire_load_ratio),
-            f(self.iso_aw_mps2),
-            f(self.vdv_mps175),
-            f(self.absorbed_power_w),
-            f(self.absorbed_power_cg_w),
-            f(self.iso_aw_cg_mps2),
-            f(self.vdv_cg_mps175),
-            f(self.peak_driver_accel_mps2),
-            f(self.stop_contact_fraction),
-            f(self.peak_stop_force_n),
-            f(self.lift_off_fraction),
-            f(self.rms_driver_accel_mps2),
-            o(self.response_match.map(|m| m.r1)),
-            o(self.response_match.map(|m| m.ratio())),
-        ]
+        COLUMNS.iter().map(|c| (c.get)(self).to_csv()).collect()
     }
 
     /// The key that identifies a grid point.
@@ -272,58 +205,13 @@ pub fn from_csv(text: &str, file: &Path) -> Result<Vec<SummaryRow>, SimError> {
                 format!("{} cells, expected {}", c.len(), CSV_COLUMNS.len()),
             ));
         }
-        let f = |k: usize| -> Result<f64, SimError> {
-            c[k].parse().map_err(|_| {
-                bad(
-                    ln,
-                    format!("column {}: `{}` is not a number", CSV_COLUMNS[k], c[k]),
-                )
-            })
-        };
-        let o = |k: usize| -> Result<Option<f64>, SimError> {
-            if c[k].is_empty() {
-                Ok(None)
-            } else {
-                f(k).map(Some)
+        let mut row = SummaryRow::default();
+        for (col, text) in COLUMNS.iter().zip(&c) {
+            if let Some(set) = col.set {
+                set(&mut row, col.parse(text).map_err(|m| bad(ln, m))?);
             }
-        };
-        rows.push(SummaryRow {
-            road: c[0].to_owned(),
-            speed_kmh: f(1)?,
-            controller: c[2].to_owned(),
-            steps: c[3]
-                .parse()
-                .map_err(|_| bad(ln, format!("column steps: `{}`", c[3])))?,
-            j_y: f(4)?,
-            j_y_hat: f(5)?,
-            j_f_n2: f(6)?,
-            j_p_w2: f(7)?,
-            rms_force_n: f(8)?,
-            rms_power_w: f(9)?,
-            e_force_per_n: o(10)?,
-            e_power_per_w: o(11)?,
-            peak_force_n: f(12)?,
-            rms_body_accel_mps2: f(13)?,
-            peak_body_accel_mps2: f(14)?,
-            rms_travel_m: f(15)?,
-            peak_travel_m: f(16)?,
-            rms_dynamic_tire_load_ratio: f(17)?,
-            peak_dynamic_tire_load_ratio: f(18)?,
-            iso_aw_mps2: f(19)?,
-            vdv_mps175: f(20)?,
-            absorbed_power_w: f(21)?,
-            absorbed_power_cg_w: f(22)?,
-            iso_aw_cg_mps2: f(23)?,
-            vdv_cg_mps175: f(24)?,
-            peak_driver_accel_mps2: f(25)?,
-            stop_contact_fraction: f(26)?,
-            peak_stop_force_n: f(27)?,
-            lift_off_fraction: f(28)?,
-            rms_driver_accel_mps2: f(29)?,
-            corners: Vec::new(),
-            law: None,
-            response_match: None,
-        });
+        }
+        rows.push(row);
     }
     Ok(rows)
 }

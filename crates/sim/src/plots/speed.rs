@@ -34,6 +34,24 @@ impl Metric {
         Metric::PowerEffectiveness,
     ];
 
+    /// Its column of the metrics table ([`crate::columns`]), where its values are read.
+    #[must_use]
+    pub fn column(self) -> &'static str {
+        match self {
+            Metric::NormalisedResponse => "j_y_hat",
+            Metric::RmsForce => "rms_force_n",
+            Metric::RmsPower => "rms_power_w",
+            Metric::ForceEffectiveness => "e_force_per_n",
+            Metric::PowerEffectiveness => "e_power_per_w",
+        }
+    }
+
+    /// Its value in a summary row (NaN where absent: the open loop's effectiveness).
+    #[must_use]
+    pub fn value(self, row: &crate::summary::SummaryRow) -> f64 {
+        crate::columns::number(row, self.column())
+    }
+
     /// Short name, used in titles.
     pub fn name(self) -> &'static str {
         match self {

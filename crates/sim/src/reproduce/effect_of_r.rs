@@ -45,15 +45,7 @@ pub(super) fn plots_of(cx: &mut Ctx<'_>, by_r: &[(f64, Vec<SummaryRow>)]) -> Res
             .map(|(r, rows)| {
                 let vals = v
                     .iter()
-                    .map(|&s| {
-                        row(rows, "sine", s, "gpc-preview").map_or(f64::NAN, |x| match m {
-                            Metric::NormalisedResponse => x.j_y_hat,
-                            Metric::RmsForce => x.rms_force_n,
-                            Metric::RmsPower => x.rms_power_w,
-                            Metric::ForceEffectiveness => x.e_force_per_n.unwrap_or(f64::NAN),
-                            Metric::PowerEffectiveness => x.e_power_per_w.unwrap_or(f64::NAN),
-                        })
-                    })
+                    .map(|&s| row(rows, "sine", s, "gpc-preview").map_or(f64::NAN, |x| m.value(x)))
                     .collect();
                 (format!("R = {r:e}"), vals)
             })
