@@ -340,21 +340,24 @@ pub struct AdaptiveSection {
 }
 
 impl Default for AdaptiveSection {
+    /// Off, seeded with the identified model, and otherwise gpc-core's
+    /// [`gpc_core::control::AdaptiveSettings`] defaults.
     fn default() -> Self {
+        let a = gpc_core::control::AdaptiveSettings::default();
         Self {
             enabled: false,
-            forgetting: 0.995,
-            redesign_every: 200,
-            check_every: 25,
-            window: 200,
-            error_trigger: 2.0,
-            dither_n: 0.0,
+            forgetting: a.forgetting,
+            redesign_every: a.redesign_every,
+            check_every: a.check_every,
+            window: a.window,
+            error_trigger: a.error_trigger,
+            dither_n: a.dither_std,
             seed_with_identification: true,
-            validation_samples: 25,
-            validation_margin: 1.05,
-            max_closed_loop_radius: 1.0,
-            closed_loop_margin: 1.1,
-            revert_factor: 1.5,
+            validation_samples: a.validation_samples,
+            validation_margin: a.validation_margin,
+            max_closed_loop_radius: a.max_closed_loop_radius,
+            closed_loop_margin: a.closed_loop_margin,
+            revert_factor: a.revert_factor,
         }
     }
 }
@@ -418,15 +421,18 @@ pub struct GpcSection {
 }
 
 impl Default for GpcSection {
+    /// The report's Table 2, as gpc-core's [`GpcSettings`] defaults hold it.
     fn default() -> Self {
+        use gpc_core::control::{TABLE2_ORDER, TABLE2_Q1, TABLE2_R1};
+        let g = gpc_core::control::GpcSettings::default();
         Self {
-            order: 8,
-            hp: 8,
-            hc: 8,
-            hd: 8,
-            q1: vec![50.0, 10.0, 1.0],
-            r1: 1e-7,
-            future_disturbance: FutureDisturbance::Hold,
+            order: TABLE2_ORDER,
+            hp: g.horizons.prediction,
+            hc: g.horizons.control,
+            hd: g.horizons.preview,
+            q1: TABLE2_Q1.to_vec(),
+            r1: TABLE2_R1,
+            future_disturbance: g.future_disturbance,
         }
     }
 }

@@ -6,7 +6,10 @@ mod settings;
 
 pub use design::GpcGains;
 pub use prediction::{BeyondControlHorizon, Horizons, PredictionMatrices};
-pub use settings::{FutureDisturbance, GpcSettings, OutputConstraint, Variant, WarmUp, Weight};
+pub use settings::{
+    FutureDisturbance, GpcSettings, OutputConstraint, TABLE2_ORDER, TABLE2_Q1, TABLE2_R1, Variant,
+    WarmUp, Weight,
+};
 mod controller;
 pub use controller::{GpcController, StepStatus};
 mod bilinear;

@@ -154,6 +154,16 @@ pub enum WarmUp {
     ZeroHistory,
 }
 
+/// The ARX order p of the report's Table 2 (the identified model's order, which the
+/// prediction matrices take from the model).
+pub const TABLE2_ORDER: usize = 8;
+
+/// The report's Table 2 output weights Q1 on (body acceleration g, pitch deg, roll deg).
+pub const TABLE2_Q1: [f64; 3] = [50.0, 10.0, 1.0];
+
+/// The report's Table 2 control weight R1 = r1·I, per N² (report §6.2).
+pub const TABLE2_R1: f64 = 1e-7;
+
 /// Design settings of a GPC controller. Defaults are the report's Table 2: `h_p = h_c =
 /// h_d = 8`, `Q₁ = diag(50, 10, 1)`, `R₁ = 1e-7·I`, preview variant (the ARX order `p = 8`
 /// belongs to the identification, [`crate::ArxSpec`]).
@@ -199,8 +209,8 @@ impl Default for GpcSettings {
                 preview: 8,
                 beyond_control: BeyondControlHorizon::Zero,
             },
-            q1: Weight::Diagonal(vec![50.0, 10.0, 1.0]),
-            r1: Weight::Scalar(1e-7),
+            q1: Weight::Diagonal(TABLE2_Q1.to_vec()),
+            r1: Weight::Scalar(TABLE2_R1),
             variant: Variant::Preview,
             warm_up: WarmUp::ZeroCommand,
             future_disturbance: FutureDisturbance::Hold,
