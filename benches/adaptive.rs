@@ -12,7 +12,7 @@ use faer::Mat;
 use gpc_core::control::{
     AdaptiveGpc, AdaptiveSettings, GpcController, GpcGains, GpcSettings, closed_loop_radius,
 };
-use gpc_core::{ArxAccumulator, ArxSpec, Experiment};
+use gpc_core::{ArxAccumulator, ArxSpec, Segment};
 use ridectl_workspace::{gaussian, report_size_model, rng};
 use std::hint::black_box;
 
@@ -25,20 +25,20 @@ fn bench(c: &mut Criterion) {
     let d = gaussian(&mut r, l, 4) * faer::Scale(0.01);
     let y0 = Mat::<f64>::zeros(l, 3);
     let y = model
-        .simulate(&Experiment::new(u.as_ref(), y0.as_ref()).with_disturbances(d.as_ref()))
+        .simulate(&Segment::new(u.as_ref(), y0.as_ref()).with_disturbances(d.as_ref()))
         .unwrap();
     let mut acc = ArxAccumulator::new(spec.clone())
         .unwrap()
         .with_forgetting(0.995)
         .unwrap();
-    acc.push(&Experiment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref()))
+    acc.push(&Segment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref()))
         .unwrap();
 
     let mut k = 0;
     c.bench_function("adaptive/streaming_update", |b| {
         b.iter(|| {
             k = (k + 1) % l;
-            let blk = Experiment::new(u.as_ref().subrows(k, 1), y.as_ref().subrows(k, 1))
+            let blk = Segment::new(u.as_ref().subrows(k, 1), y.as_ref().subrows(k, 1))
                 .with_disturbances(d.as_ref().subrows(k, 1));
             acc.push(black_box(&blk)).unwrap();
         });
@@ -62,7 +62,7 @@ fn bench(c: &mut Criterion) {
     // The first `n` samples as an experiment: the validation's 33 fresh samples (25 since
     // the estimate plus the order) and the check's 200-sample window.
     let first = |n: usize| {
-        Experiment::new(u.as_ref().subrows(0, n), y.as_ref().subrows(0, n))
+        Segment::new(u.as_ref().subrows(0, n), y.as_ref().subrows(0, n))
             .with_disturbances(d.as_ref().subrows(0, n))
     };
     let fresh = first(33);

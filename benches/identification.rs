@@ -31,7 +31,7 @@
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use faer::{Mat, Par};
-use gpc_core::{ArxAccumulator, ArxSpec, Experiment, LstsqMethod, SolverUsed, identify};
+use gpc_core::{ArxAccumulator, ArxSpec, LstsqMethod, Segment, SolverUsed, identify};
 use ridectl_workspace::{StateSpace, gaussian, rng};
 use std::hint::black_box;
 use std::time::Duration;
@@ -69,8 +69,8 @@ impl Data {
         Self { u, y, d }
     }
 
-    fn experiment(&self) -> Experiment<'_> {
-        Experiment::new(self.u.as_ref(), self.y.as_ref()).with_disturbances(self.d.as_ref())
+    fn experiment(&self) -> Segment<'_> {
+        Segment::new(self.u.as_ref(), self.y.as_ref()).with_disturbances(self.d.as_ref())
     }
 }
 

@@ -26,7 +26,7 @@
 //! `= max |Θ − Θ_ref| / max |Θ_ref|`. Exits with status 3 when that exceeds `1e-8`.
 
 use faer::{Mat, Par};
-use gpc_core::{ArxModel, ArxSpec, Experiment, identify};
+use gpc_core::{ArxModel, ArxSpec, Segment, identify};
 use std::time::{Duration, Instant};
 
 /// Largest accepted normwise relative difference to the reference coefficients.
@@ -170,7 +170,7 @@ fn run() -> Result<bool, String> {
     );
     let spec = ArxSpec::new(data.p, m, rc).disturbances(rd);
     let experiments =
-        [Experiment::new(data.u.as_ref(), data.y.as_ref()).with_disturbances(data.d.as_ref())];
+        [Segment::new(data.u.as_ref(), data.y.as_ref()).with_disturbances(data.d.as_ref())];
     let once = || {
         identify(
             std::hint::black_box(&spec),

@@ -8,7 +8,7 @@ use gpc_core::control::{
     AdaptiveEvent, AdaptiveGpc, AdaptiveSettings, GpcController, GpcGains, GpcSettings, Variant,
     WarmUp, Weight,
 };
-use gpc_core::{ArxSpec, Experiment, identify};
+use gpc_core::{ArxSpec, Segment, identify};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -68,7 +68,7 @@ fn initial_model() -> gpc_core::ArxModel {
     let (u, y, d) = identification_data();
     identify(
         &spec(),
-        &[Experiment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref())],
+        &[Segment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref())],
     )
     .unwrap()
 }
@@ -212,7 +212,7 @@ fn switching_gains_is_bumpless() {
 #[test]
 fn seeded_identification_starts_from_the_offline_data() {
     let (u, y, d) = identification_data();
-    let data = Experiment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref());
+    let data = Segment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref());
     let s = AdaptiveSettings {
         gpc: settings(),
         redesign_every: 25,
@@ -239,10 +239,7 @@ fn seeded_identification_starts_from_the_offline_data() {
     );
     // Data of other channels are refused.
     let bad = Mat::<f64>::zeros(50, 2);
-    assert!(
-        ctl.seed(&Experiment::new(bad.as_ref(), y.as_ref()))
-            .is_err()
-    );
+    assert!(ctl.seed(&Segment::new(bad.as_ref(), y.as_ref())).is_err());
 }
 
 #[test]
@@ -325,7 +322,7 @@ fn predicted_closed_loop_cost_reproduces_the_record_of_its_own_gains() {
     let yh = heavy.simulate(&uh, &dh);
     let other = identify(
         &spec(),
-        &[Experiment::new(uh.as_ref(), yh.as_ref()).with_disturbances(dh.as_ref())],
+        &[Segment::new(uh.as_ref(), yh.as_ref()).with_disturbances(dh.as_ref())],
     )
     .unwrap();
     let on_other = predicted_closed_loop_cost(&other, &gains, &u, &y, &d).unwrap();

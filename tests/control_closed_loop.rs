@@ -8,7 +8,7 @@ use gpc_core::control::{
     BeyondControlHorizon, GainExport, GpcController, GpcGains, GpcSettings, Horizons,
     PredictionMatrices, Variant, WarmUp, Weight,
 };
-use gpc_core::{ArxCoefficients, ArxModel, ArxSpec, Experiment, identify};
+use gpc_core::{ArxCoefficients, ArxModel, ArxSpec, Segment, identify};
 use ridectl_workspace::{StateSpace, gaussian, hmmwv_front_quarter_car, rng};
 
 fn random_arx(seed: u64, p: usize, m: usize, rc: usize, rd: usize) -> ArxModel {
@@ -233,7 +233,7 @@ fn closed_loop_equals_the_assembled_linear_system() {
         let p = if seed % 2 == 0 { n.div_ceil(m) } else { 6 }; // odd seeds: rank-deficient fit
         let model = identify(
             &ArxSpec::new(p, m, rc).disturbances(rd),
-            &[Experiment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref())],
+            &[Segment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref())],
         )
         .unwrap();
         let s = GpcSettings::default()
@@ -313,7 +313,7 @@ fn output_deadbeat_with_exact_model_and_vanishing_r() {
     let y = plant.simulate(&u, &d);
     let model = identify(
         &ArxSpec::new(4, 1, 1).disturbances(1),
-        &[Experiment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref())],
+        &[Segment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref())],
     )
     .unwrap();
     let beta0 = model.beta(0)[(0, 0)];
@@ -371,7 +371,7 @@ fn preview_needs_a_lower_peak_force_than_explicit_on_a_curb() {
     let y = plant.simulate(&u, &d);
     let model = identify(
         &ArxSpec::new(8, 2, 1).disturbances(1),
-        &[Experiment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref())],
+        &[Segment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref())],
     )
     .unwrap();
     // Curb: a 0.1 m step at 1 s; 8 samples of preview.

@@ -2,7 +2,7 @@
 
 use faer::Mat;
 use gpc_core::{
-    ArxAccumulator, ArxSpec, Channel, DataArray, Experiment, IdentificationError, LstsqMethod,
+    ArxAccumulator, ArxSpec, Channel, DataArray, IdentificationError, LstsqMethod, Segment,
     identify,
 };
 use ridectl_workspace::{StateSpace, gaussian, rng};
@@ -19,7 +19,7 @@ fn excitation_error(u: &Mat<f64>, y: &Mat<f64>, spec: &ArxSpec) -> (Vec<Channel>
     for method in [LstsqMethod::Auto, LstsqMethod::Qr] {
         let err = identify(
             &spec.clone().method(method),
-            &[Experiment::new(u.as_ref(), y.as_ref())],
+            &[Segment::new(u.as_ref(), y.as_ref())],
         )
         .unwrap_err();
         let IdentificationError::InsufficientExcitation {
@@ -62,7 +62,7 @@ fn constant_input_is_not_persistently_exciting() {
     assert_eq!(channels, vec![Channel::Control(0)]);
     let msg = identify(
         &ArxSpec::new(3, 2, 1),
-        &[Experiment::new(u.as_ref(), y.as_ref())],
+        &[Segment::new(u.as_ref(), y.as_ref())],
     )
     .unwrap_err()
     .to_string();
@@ -93,7 +93,7 @@ fn dependent_disturbance_is_named_in_streaming_too() {
     let plant = StateSpace::random(&mut r, 3, 2, 1, 1, 0.8);
     let y = plant.simulate(&u, &d);
     let spec = ArxSpec::new(2, 2, 1).disturbances(1);
-    let exp = Experiment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref());
+    let exp = Segment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref());
     let batch = identify(&spec, &[exp]).unwrap_err();
     assert!(
         matches!(
@@ -125,7 +125,7 @@ fn dependent_disturbance_is_named_in_streaming_too() {
 fn too_few_samples_says_how_many() {
     let (u, y) = plant_data(8, 30, 2);
     let spec = ArxSpec::new(8, 2, 2); // n_V = 2 + 8·4 = 34 > 22 windows
-    let err = identify(&spec, &[Experiment::new(u.as_ref(), y.as_ref())]).unwrap_err();
+    let err = identify(&spec, &[Segment::new(u.as_ref(), y.as_ref())]).unwrap_err();
     assert_eq!(
         err,
         IdentificationError::TooFewSamples {
@@ -142,7 +142,7 @@ fn too_few_samples_says_how_many() {
         "{err}"
     );
     let mut acc = ArxAccumulator::new(spec).unwrap();
-    acc.push(&Experiment::new(u.as_ref(), y.as_ref())).unwrap();
+    acc.push(&Segment::new(u.as_ref(), y.as_ref())).unwrap();
     assert!(matches!(
         acc.estimate(),
         Err(IdentificationError::TooFewSamples { windows: 22, .. })
@@ -156,8 +156,8 @@ fn non_finite_values_are_located() {
     let err = identify(
         &ArxSpec::new(2, 2, 2),
         &[
-            Experiment::new(u.as_ref(), u.as_ref().subcols(0, 2)),
-            Experiment::new(u.as_ref(), y.as_ref()),
+            Segment::new(u.as_ref(), u.as_ref().subcols(0, 2)),
+            Segment::new(u.as_ref(), y.as_ref()),
         ],
     )
     .unwrap_err();
@@ -177,7 +177,7 @@ fn non_finite_values_are_located() {
     u2[(3, 0)] = f64::INFINITY;
     let err = identify(
         &ArxSpec::new(2, 2, 2),
-        &[Experiment::new(u2.as_ref(), y.as_ref())],
+        &[Segment::new(u2.as_ref(), y.as_ref())],
     )
     .unwrap_err();
     assert!(
@@ -192,7 +192,7 @@ fn non_finite_values_are_located() {
     u3[(99, 1)] = f64::INFINITY;
     let err = identify(
         &ArxSpec::new(2, 2, 2),
-        &[Experiment::new(u3.as_ref(), y.as_ref())],
+        &[Segment::new(u3.as_ref(), y.as_ref())],
     )
     .unwrap_err();
     assert!(
@@ -206,11 +206,7 @@ fn non_finite_values_are_located() {
 fn shape_and_spec_errors() {
     let (u, y) = plant_data(10, 100, 2);
     let short = u.as_ref().subrows(0, 99);
-    let err = identify(
-        &ArxSpec::new(2, 2, 2),
-        &[Experiment::new(short, y.as_ref())],
-    )
-    .unwrap_err();
+    let err = identify(&ArxSpec::new(2, 2, 2), &[Segment::new(short, y.as_ref())]).unwrap_err();
     assert!(
         matches!(
             err,
@@ -226,7 +222,7 @@ fn shape_and_spec_errors() {
     );
     let err = identify(
         &ArxSpec::new(2, 3, 2),
-        &[Experiment::new(u.as_ref(), y.as_ref())],
+        &[Segment::new(u.as_ref(), y.as_ref())],
     )
     .unwrap_err();
     assert!(matches!(
@@ -241,7 +237,7 @@ fn shape_and_spec_errors() {
     ));
     let err = identify(
         &ArxSpec::new(2, 2, 2).disturbances(1),
-        &[Experiment::new(u.as_ref(), y.as_ref())],
+        &[Segment::new(u.as_ref(), y.as_ref())],
     )
     .unwrap_err();
     assert!(matches!(
@@ -251,7 +247,7 @@ fn shape_and_spec_errors() {
     assert_eq!(
         identify(
             &ArxSpec::new(0, 2, 2),
-            &[Experiment::new(u.as_ref(), y.as_ref())]
+            &[Segment::new(u.as_ref(), y.as_ref())]
         )
         .unwrap_err(),
         IdentificationError::InvalidOrder { order: 0 }
@@ -267,7 +263,7 @@ fn shape_and_spec_errors() {
         ArxSpec::new(2, 2, 2).bilinear(vec![0, 0]),
         ArxSpec::new(2, 2, 2).rank_rtol(0.0),
     ] {
-        let err = identify(&bad, &[Experiment::new(u.as_ref(), y.as_ref())]).unwrap_err();
+        let err = identify(&bad, &[Segment::new(u.as_ref(), y.as_ref())]).unwrap_err();
         assert!(
             matches!(err, IdentificationError::InvalidSpec { .. }),
             "{bad:?}: {err:?}"
@@ -280,7 +276,7 @@ fn over_ordered_noise_free_fit_succeeds_without_nan() {
     let (u, y) = plant_data(11, 400, 2);
     let model = identify(
         &ArxSpec::new(8, 2, 2),
-        &[Experiment::new(u.as_ref(), y.as_ref())],
+        &[Segment::new(u.as_ref(), y.as_ref())],
     )
     .unwrap();
     let rep = model.fit_report().unwrap();

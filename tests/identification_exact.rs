@@ -2,7 +2,7 @@
 //! Markov parameters are known from their state-space form.
 
 use faer::Mat;
-use gpc_core::{ArxSpec, Experiment, LstsqMethod, SolverUsed, identify};
+use gpc_core::{ArxSpec, LstsqMethod, Segment, SolverUsed, identify};
 use ridectl_workspace::{StateSpace, gaussian, rng};
 
 fn rel(a: &Mat<f64>, b: &Mat<f64>) -> f64 {
@@ -18,7 +18,7 @@ fn oracle_of_gpc_md_3_3() {
     });
     for method in [LstsqMethod::Auto, LstsqMethod::Qr] {
         let spec = ArxSpec::new(2, 1, 1).method(method);
-        let model = identify(&spec, &[Experiment::new(u.as_ref(), y.as_ref())]).unwrap();
+        let model = identify(&spec, &[Segment::new(u.as_ref(), y.as_ref())]).unwrap();
         let got = [
             model.beta(0)[(0, 0)],
             model.beta(1)[(0, 0)],
@@ -89,7 +89,7 @@ fn random_mimo_plants_noise_free() {
         let p_min = c.n.div_ceil(c.m);
         for p in [p_min, 8] {
             let spec = ArxSpec::new(p, c.m, c.rc).disturbances(c.rd);
-            let exp = Experiment::new(c.u.as_ref(), c.y.as_ref()).with_disturbances(c.d.as_ref());
+            let exp = Segment::new(c.u.as_ref(), c.y.as_ref()).with_disturbances(c.d.as_ref());
             let model = identify(&spec, &[exp]).unwrap();
             let rep = model.fit_report().unwrap().clone();
             let pred = model.predict(&exp).unwrap();
@@ -147,7 +147,7 @@ fn plants_without_feed_through_fit_without_direct_terms() {
             .disturbances(c.rd)
             .direct_control(false)
             .direct_disturbance(false);
-        let exp = Experiment::new(c.u.as_ref(), c.y.as_ref()).with_disturbances(c.d.as_ref());
+        let exp = Segment::new(c.u.as_ref(), c.y.as_ref()).with_disturbances(c.d.as_ref());
         let model = identify(&spec, &[exp]).unwrap();
         assert_eq!(
             model.fit_report().unwrap().n_regressors,

@@ -3,7 +3,7 @@
 //! L = 4000 in theory; the test accepts 1.6–2.5 over 200 seeds.
 
 use faer::Mat;
-use gpc_core::{ArxSpec, Experiment, identify};
+use gpc_core::{ArxSpec, Segment, identify};
 use ridectl_workspace::{gaussian, rng};
 
 /// Ljung's example: A = [1 −1.5 0.7], B = [0 1 0.5], e white with σ = 0.5.
@@ -26,7 +26,7 @@ fn squared_error(seed: u64, len: usize) -> f64 {
     }
     let m = identify(
         &ArxSpec::new(2, 1, 1),
-        &[Experiment::new(u.as_ref(), y.as_ref())],
+        &[Segment::new(u.as_ref(), y.as_ref())],
     )
     .unwrap();
     let got = [

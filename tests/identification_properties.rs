@@ -2,7 +2,7 @@
 //! b, leaves α unchanged; permuting the control channels permutes the columns of β.
 
 use faer::Mat;
-use gpc_core::{ArxSpec, Experiment, identify};
+use gpc_core::{ArxSpec, Segment, identify};
 use proptest::prelude::*;
 use ridectl_workspace::{StateSpace, gaussian, rng};
 
@@ -29,10 +29,10 @@ proptest! {
         let b = 10f64.powf(lb) * if sb { -1.0 } else { 1.0 };
         let (u, d, y) = data(seed);
         let spec = ArxSpec::new(2, 2, 2).disturbances(1);
-        let base = identify(&spec, &[Experiment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref())]).unwrap();
+        let base = identify(&spec, &[Segment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref())]).unwrap();
         let us = &u * faer::Scale(a);
         let ys = &y * faer::Scale(b);
-        let scaled = identify(&spec, &[Experiment::new(us.as_ref(), ys.as_ref()).with_disturbances(d.as_ref())]).unwrap();
+        let scaled = identify(&spec, &[Segment::new(us.as_ref(), ys.as_ref()).with_disturbances(d.as_ref())]).unwrap();
         for i in 0..=2 {
             let want = base.beta(i).to_owned() * faer::Scale(b / a);
             prop_assert!(max_rel(scaled.beta(i), want.as_ref()) < 1e-10, "β{} a={} b={}", i, a, b);
@@ -48,9 +48,9 @@ proptest! {
     fn permuting_controls_permutes_beta(seed in 0u64..1000) {
         let (u, d, y) = data(seed);
         let spec = ArxSpec::new(2, 2, 2).disturbances(1);
-        let base = identify(&spec, &[Experiment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref())]).unwrap();
+        let base = identify(&spec, &[Segment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref())]).unwrap();
         let swapped = Mat::from_fn(u.nrows(), 2, |k, j| u[(k, 1 - j)]);
-        let perm = identify(&spec, &[Experiment::new(swapped.as_ref(), y.as_ref()).with_disturbances(d.as_ref())]).unwrap();
+        let perm = identify(&spec, &[Segment::new(swapped.as_ref(), y.as_ref()).with_disturbances(d.as_ref())]).unwrap();
         for i in 0..=2 {
             for a in 0..2 {
                 for j in 0..2 {

@@ -4,7 +4,7 @@
 
 use faer::linalg::solvers::{Solve, SolveLstsq};
 use faer::{Mat, Side};
-use gpc_core::{ArxSpec, Experiment, LstsqMethod, SolverUsed, identify};
+use gpc_core::{ArxSpec, LstsqMethod, Segment, SolverUsed, identify};
 use ridectl_workspace::{StateSpace, gaussian, parameter_matrix, regressor_matrix, rel_diff, rng};
 
 /// A well-conditioned full-rank problem: random plant plus white output noise.
@@ -33,8 +33,8 @@ fn long_data_in_pieces_equals_qr_and_does_not_depend_on_threads() {
     let (u1, d1, y1) = noisy_case(300, 30_000, 4, 2, 2, 1);
     let (u2, d2, y2) = noisy_case(301, 10_000, 4, 2, 2, 1);
     let exps = [
-        Experiment::new(u1.as_ref(), y1.as_ref()).with_disturbances(d1.as_ref()),
-        Experiment::new(u2.as_ref(), y2.as_ref()).with_disturbances(d2.as_ref()),
+        Segment::new(u1.as_ref(), y1.as_ref()).with_disturbances(d1.as_ref()),
+        Segment::new(u2.as_ref(), y2.as_ref()).with_disturbances(d2.as_ref()),
     ];
     let spec = ArxSpec::new(4, 2, 2).disturbances(1);
     let on = |threads: usize| {
@@ -64,7 +64,7 @@ fn long_data_in_pieces_equals_qr_and_does_not_depend_on_threads() {
 fn gram_fast_path_equals_qr_on_well_conditioned_data() {
     for seed in 0..10u64 {
         let (u, d, y) = noisy_case(100 + seed, 400, 8, 3, 4, 4);
-        let exp = Experiment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref());
+        let exp = Segment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref());
         let spec = ArxSpec::new(8, 3, 4).disturbances(4);
         let fast = identify(&spec, &[exp]).unwrap();
         let qr = identify(&spec.clone().method(LstsqMethod::Qr), &[exp]).unwrap();
@@ -131,7 +131,7 @@ fn fit_near_dependent(eps: f64, seed: u64) -> (f64, gpc_core::FitReport, f64, f6
     let cond = true_cond(&vt);
     let model = identify(
         &ArxSpec::new(2, 1, 1),
-        &[Experiment::new(u.as_ref(), y.as_ref())],
+        &[Segment::new(u.as_ref(), y.as_ref())],
     )
     .unwrap();
     let rep = model.fit_report().unwrap().clone();
@@ -184,7 +184,7 @@ fn gram_condition_estimate_is_a_close_lower_bound_of_cond2() {
         let (vt, _) = regressor_matrix(&u, &y, None, 2, true, false);
         let cond = true_cond(&vt);
         let spec = ArxSpec::new(2, 1, 1).scale_channels(false);
-        let model = identify(&spec, &[Experiment::new(u.as_ref(), y.as_ref())]).unwrap();
+        let model = identify(&spec, &[Segment::new(u.as_ref(), y.as_ref())]).unwrap();
         let rep = model.fit_report().unwrap();
         assert_eq!(rep.solver, SolverUsed::GramCholesky, "eps {eps}");
         let est = rep.condition_estimate;
@@ -228,7 +228,7 @@ fn ridge_equals_its_closed_form() {
                 .method(method);
             let model = identify(
                 &spec,
-                &[Experiment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref())],
+                &[Segment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref())],
             )
             .unwrap();
             let e = rel_diff(&parameter_matrix(&model, true, true), &expected);
@@ -261,9 +261,9 @@ fn several_experiments_equal_the_stacked_regressor_of_their_definition() {
         at += vt.nrows();
     }
     let expected = v.qr().solve_lstsq(&t).transpose().to_owned();
-    let exps: Vec<Experiment<'_>> = data
+    let exps: Vec<Segment<'_>> = data
         .iter()
-        .map(|(u, d, y)| Experiment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref()))
+        .map(|(u, d, y)| Segment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref()))
         .collect();
     for method in [LstsqMethod::Auto, LstsqMethod::Qr] {
         let model = identify(&ArxSpec::new(p, 2, 3).disturbances(2).method(method), &exps).unwrap();
@@ -288,7 +288,7 @@ fn several_experiments_equal_the_stacked_regressor_of_their_definition() {
     };
     let joined = identify(
         &ArxSpec::new(p, 2, 3).disturbances(2),
-        &[Experiment::new(u_all.as_ref(), y_all.as_ref()).with_disturbances(d_all.as_ref())],
+        &[Segment::new(u_all.as_ref(), y_all.as_ref()).with_disturbances(d_all.as_ref())],
     )
     .unwrap();
     assert_eq!(joined.fit_report().unwrap().windows, rows + 2 * p);
@@ -307,7 +307,7 @@ fn minimum_norm_solution_matches_the_pseudoinverse() {
     let y = plant.simulate(&u, &d);
     let p = 4;
     let spec = ArxSpec::new(p, 2, 1).scale_channels(false);
-    let model = identify(&spec, &[Experiment::new(u.as_ref(), y.as_ref())]).unwrap();
+    let model = identify(&spec, &[Segment::new(u.as_ref(), y.as_ref())]).unwrap();
     let rep = model.fit_report().unwrap();
     assert_eq!(rep.solver, SolverUsed::CompleteOrthogonal);
     let (vt, t) = regressor_matrix(&u, &y, None, p, true, false);

@@ -3,7 +3,7 @@
 
 use faer::Mat;
 use faer::linalg::solvers::SolveLstsq;
-use gpc_core::{ArxAccumulator, ArxSpec, Experiment, identify};
+use gpc_core::{ArxAccumulator, ArxSpec, Segment, identify};
 use ridectl_workspace::{StateSpace, gaussian, parameter_matrix, regressor_matrix, rel_diff, rng};
 
 fn data(seed: u64, len: usize) -> (Mat<f64>, Mat<f64>, Mat<f64>) {
@@ -21,7 +21,7 @@ fn streaming_in_blocks_equals_batch() {
     let spec = ArxSpec::new(2, 2, 2).disturbances(1);
     for seed in 0..5u64 {
         let (u, d, y) = data(seed, 500);
-        let exp = Experiment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref());
+        let exp = Segment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref());
         let batch = identify(&spec, &[exp]).unwrap();
         let mut acc = ArxAccumulator::new(spec.clone()).unwrap();
         // Blocks of uneven sizes, including ones shorter than p.
@@ -31,7 +31,7 @@ fn streaming_in_blocks_equals_batch() {
                 break;
             }
             let size = size.min(500 - at);
-            let blk = Experiment::new(u.as_ref().subrows(at, size), y.as_ref().subrows(at, size))
+            let blk = Segment::new(u.as_ref().subrows(at, size), y.as_ref().subrows(at, size))
                 .with_disturbances(d.as_ref().subrows(at, size));
             acc.push(&blk).unwrap();
             at += size;
@@ -62,9 +62,9 @@ fn streaming_experiments_equal_batch_experiments() {
     let sets: Vec<_> = (0..3)
         .map(|s| data(50 + s, 120 + 40 * s as usize))
         .collect();
-    let exps: Vec<Experiment<'_>> = sets
+    let exps: Vec<Segment<'_>> = sets
         .iter()
-        .map(|(u, d, y)| Experiment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref()))
+        .map(|(u, d, y)| Segment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref()))
         .collect();
     let batch = identify(&spec, &exps).unwrap();
     let mut acc = ArxAccumulator::new(spec).unwrap();
@@ -93,7 +93,7 @@ fn forgetting_equals_exponentially_weighted_least_squares() {
         .unwrap()
         .with_forgetting(lambda)
         .unwrap();
-    acc.push(&Experiment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref()))
+    acc.push(&Segment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref()))
         .unwrap();
     let streamed = acc.estimate().unwrap();
     // Weighted LS: row k of V and y multiplied by λ^((N−1−k)/2).
@@ -115,7 +115,7 @@ fn forgetting_equals_exponentially_weighted_least_squares() {
     // It differs from the unweighted fit.
     let plain = identify(
         &ArxSpec::new(p, 2, 2).disturbances(1),
-        &[Experiment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref())],
+        &[Segment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref())],
     )
     .unwrap();
     assert!(rel_diff(&parameter_matrix(&plain, true, true), &expected) > 1e-4);

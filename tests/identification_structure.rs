@@ -2,7 +2,7 @@
 //! model's predictions and file format.
 
 use faer::{Mat, mat};
-use gpc_core::{ArxCoefficients, ArxModel, ArxSpec, Experiment, LstsqMethod, identify};
+use gpc_core::{ArxCoefficients, ArxModel, ArxSpec, LstsqMethod, Segment, identify};
 use ridectl_workspace::{gaussian, rng};
 
 fn bilinear_truth() -> ArxModel {
@@ -39,7 +39,7 @@ fn bilinear_model_is_recovered_exactly() {
         0.5 * g[(k, j)] * (1.0 + 0.5 * ((k / 25) % 3) as f64)
     });
     let y = truth
-        .simulate(&Experiment::new(
+        .simulate(&Segment::new(
             u.as_ref(),
             Mat::<f64>::zeros(len, 2).as_ref(),
         ))
@@ -48,7 +48,7 @@ fn bilinear_model_is_recovered_exactly() {
     for method in [LstsqMethod::Auto, LstsqMethod::Qr] {
         let model = identify(
             &ArxSpec::new(2, 2, 2).bilinear(vec![1]).method(method),
-            &[Experiment::new(u.as_ref(), y.as_ref())],
+            &[Segment::new(u.as_ref(), y.as_ref())],
         )
         .unwrap();
         assert!(model.is_bilinear());
@@ -81,7 +81,7 @@ fn mean_removal_recovers_the_offset() {
     for k in 1..len {
         y[(k, 0)] = 0.7 * y[(k - 1, 0)] + 2.0 * u[(k - 1, 0)] + 0.4 * d[(k, 0)] + c;
     }
-    let exp = Experiment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref());
+    let exp = Segment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref());
     let spec = ArxSpec::new(1, 1, 1)
         .disturbances(1)
         .direct_control(false)
@@ -118,7 +118,7 @@ fn free_run_simulation_and_one_step_prediction_match_a_hand_simulation() {
     let u = gaussian(&mut r, len, 2) * faer::Scale(0.3);
     let y0 = gaussian(&mut r, len, 2) * faer::Scale(0.1);
     let sim = truth
-        .simulate(&Experiment::new(u.as_ref(), y0.as_ref()))
+        .simulate(&Segment::new(u.as_ref(), y0.as_ref()))
         .unwrap();
     // Hand simulation from docs/design.md §5.4, written out for p = 2 and coupling [1].
     let mut y = Mat::<f64>::zeros(len, 2);
@@ -149,7 +149,7 @@ fn free_run_simulation_and_one_step_prediction_match_a_hand_simulation() {
     assert!((&sim - &y).norm_max() < 1e-13);
     // One-step prediction on the simulated data is the data itself.
     let pred = truth
-        .predict(&Experiment::new(u.as_ref(), y.as_ref()))
+        .predict(&Segment::new(u.as_ref(), y.as_ref()))
         .unwrap();
     assert!((&pred - &y).norm_max() < 1e-13);
 }
@@ -168,7 +168,7 @@ fn model_file_round_trip_and_version_check() {
     });
     let model = identify(
         &ArxSpec::new(2, 1, 1).disturbances(1),
-        &[Experiment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref())],
+        &[Segment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref())],
     )
     .unwrap();
     let model = model

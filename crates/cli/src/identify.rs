@@ -7,7 +7,7 @@ use crate::output::write_atomically;
 use crate::report::{self, Summary};
 use crate::table::Table;
 use faer::Mat;
-use gpc_core::{ArxModel, ArxSpec, Channel, DataArray, Experiment, IdentificationError, identify};
+use gpc_core::{ArxModel, ArxSpec, Channel, DataArray, IdentificationError, Segment, identify};
 use std::io::Write;
 use std::path::Path;
 
@@ -137,11 +137,11 @@ impl Data {
         })
     }
 
-    fn experiments(&self) -> Vec<Experiment<'_>> {
+    fn experiments(&self) -> Vec<Segment<'_>> {
         self.segments
             .iter()
             .map(|&(start, len)| {
-                let exp = Experiment::new(
+                let exp = Segment::new(
                     self.u.as_ref().subrows(start, len),
                     self.y.as_ref().subrows(start, len),
                 );

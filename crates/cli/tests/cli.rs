@@ -4,7 +4,7 @@
 //! output file.
 
 use faer::Mat;
-use gpc_core::{ArxModel, Experiment, FitReport, MODEL_FORMAT, MODEL_FORMAT_VERSION};
+use gpc_core::{ArxModel, FitReport, MODEL_FORMAT, MODEL_FORMAT_VERSION, Segment};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -222,7 +222,7 @@ fn out_writes_a_versioned_model_that_loads_and_predicts_as_reported() {
         mat(&["road_m"]),
     );
     let pred = model
-        .predict(&Experiment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref()))
+        .predict(&Segment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref()))
         .unwrap();
     for a in 0..2 {
         let rss: f64 = (8..400).map(|k| (y[(k, a)] - pred[(k, a)]).powi(2)).sum();

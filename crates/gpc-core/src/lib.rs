@@ -11,15 +11,15 @@
 
 pub mod control;
 mod error;
-mod experiment;
 pub mod ident;
 #[allow(unsafe_code)]
 pub mod kernels;
 mod linalg;
 mod model;
+mod segment;
 
 pub use error::{Channel, ControlError, DataArray, IdentificationError};
-pub use ident::{ArxAccumulator, ArxSpec, Experiment, LstsqMethod, SolverUsed, identify};
+pub use ident::{ArxAccumulator, ArxSpec, LstsqMethod, Segment, SolverUsed, identify};
 pub use model::{
     ArxCoefficients, ArxModel, FitReport, MODEL_FORMAT, MODEL_FORMAT_VERSION, ModelMetadata,
 };

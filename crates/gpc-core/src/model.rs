@@ -1,8 +1,8 @@
 //! The identified ARX model: coefficients, predictions and its versioned file format.
 
-use crate::Experiment;
+use crate::Segment;
 use crate::error::IdentificationError;
-use crate::experiment::check_experiment;
+use crate::segment::check_experiment;
 use faer::{Mat, MatMut, MatRef};
 use serde::{Deserialize, Serialize};
 
@@ -490,7 +490,7 @@ impl ArxModel {
     ///
     /// # Errors
     /// Shape mismatch or non-finite data, as for identification.
-    pub fn predict(&self, data: &Experiment<'_>) -> Result<Mat<f64>, IdentificationError> {
+    pub fn predict(&self, data: &Segment<'_>) -> Result<Mat<f64>, IdentificationError> {
         self.evaluate(data, false)
     }
 
@@ -500,27 +500,27 @@ impl ArxModel {
     ///
     /// ```
     /// use faer::{mat, Mat};
-    /// use gpc_core::{ArxCoefficients, ArxModel, Experiment};
+    /// use gpc_core::{ArxCoefficients, ArxModel, Segment};
     /// let model = ArxModel::from_coefficients(ArxCoefficients {
     ///     alpha: vec![mat![[0.5]]], beta: vec![mat![[0.0]], mat![[1.0]]],
     ///     gamma: vec![], eta: vec![], coupling: vec![], offset: vec![0.0],
     /// })?;
     /// let u = Mat::from_fn(4, 1, |k, _| if k == 0 { 1.0 } else { 0.0 });
     /// let y0 = Mat::<f64>::zeros(4, 1);
-    /// let y = model.simulate(&Experiment::new(u.as_ref(), y0.as_ref()))?;
+    /// let y = model.simulate(&Segment::new(u.as_ref(), y0.as_ref()))?;
     /// assert_eq!(y[(3, 0)], 0.25);
     /// # Ok::<(), gpc_core::IdentificationError>(())
     /// ```
     ///
     /// # Errors
     /// Shape mismatch or non-finite data.
-    pub fn simulate(&self, data: &Experiment<'_>) -> Result<Mat<f64>, IdentificationError> {
+    pub fn simulate(&self, data: &Segment<'_>) -> Result<Mat<f64>, IdentificationError> {
         self.evaluate(data, true)
     }
 
     fn evaluate(
         &self,
-        data: &Experiment<'_>,
+        data: &Segment<'_>,
         free_run: bool,
     ) -> Result<Mat<f64>, IdentificationError> {
         let (m, rc, rd) = (self.n_outputs(), self.n_controls(), self.n_disturbances());

@@ -4,8 +4,7 @@ use crate::convert::{self, mat_to_py, mats_to_py3};
 use crate::errors::{Kind, error, ident_err};
 use faer::{Mat, MatRef};
 use gpc_core::{
-    ArxCoefficients, ArxModel, ArxSpec, Experiment, FitReport, LstsqMethod, ModelMetadata,
-    SolverUsed,
+    ArxCoefficients, ArxModel, ArxSpec, FitReport, LstsqMethod, ModelMetadata, Segment, SolverUsed,
 };
 use numpy::{PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
@@ -171,10 +170,10 @@ fn identify(
         }
     };
     let whole = [experiment(&u, &y, d.as_ref())];
-    let split: Vec<Experiment<'_>> = segs
+    let split: Vec<Segment<'_>> = segs
         .iter()
         .map(|&(start, len)| {
-            let mut e = Experiment::new(
+            let mut e = Segment::new(
                 u.as_ref().subrows(start, len),
                 y.as_ref().subrows(start, len),
             );
@@ -184,7 +183,7 @@ fn identify(
             e
         })
         .collect();
-    let experiments: &[Experiment<'_>] = if segments.is_none() { &whole } else { &split };
+    let experiments: &[Segment<'_>] = if segments.is_none() { &whole } else { &split };
     let model = py
         .detach(|| gpc_core::identify(&spec, experiments))
         .map_err(ident_err)?;
@@ -296,8 +295,8 @@ impl PyArxModel {
     }
 }
 
-fn experiment<'a>(u: &'a Mat<f64>, y: &'a Mat<f64>, d: Option<&'a Mat<f64>>) -> Experiment<'a> {
-    let e = Experiment::new(u.as_ref(), y.as_ref());
+fn experiment<'a>(u: &'a Mat<f64>, y: &'a Mat<f64>, d: Option<&'a Mat<f64>>) -> Segment<'a> {
+    let e = Segment::new(u.as_ref(), y.as_ref());
     match d {
         Some(d) => e.with_disturbances(d.as_ref()),
         None => e,

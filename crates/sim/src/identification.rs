@@ -12,7 +12,7 @@ use crate::error::{ConfigError, SimError};
 use crate::roads::Road;
 use crate::vehicle::Vehicle;
 use faer::Mat;
-use gpc_core::{ArxModel, ArxSpec, Experiment as IdExperiment, ModelMetadata, identify};
+use gpc_core::{ArxModel, ArxSpec, ModelMetadata, Segment, identify};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -85,7 +85,7 @@ impl HeldOutFit {
         y: &Mat<f64>,
         d: &Mat<f64>,
     ) -> Result<Self, gpc_core::IdentificationError> {
-        let mut x = IdExperiment::new(u.as_ref(), y.as_ref());
+        let mut x = Segment::new(u.as_ref(), y.as_ref());
         if model.n_disturbances() > 0 {
             x = x.with_disturbances(d.as_ref());
         }
@@ -359,13 +359,13 @@ pub fn fit(e: &Experiment, data: IdData) -> Result<IdentifiedModels, SimError> {
     };
     let implicit = identify(
         &ArxSpec::new(p, m, rc),
-        &[IdExperiment::new(data.u.as_ref(), data.y.as_ref())],
+        &[Segment::new(data.u.as_ref(), data.y.as_ref())],
     )
     .and_then(|model| model.with_metadata(meta(false)))
     .map_err(wrap("implicit model (no road)"))?;
     let with_disturbance = identify(
         &ArxSpec::new(p, m, rc).disturbances(rd),
-        &[IdExperiment::new(data.u.as_ref(), data.y.as_ref()).with_disturbances(data.d.as_ref())],
+        &[Segment::new(data.u.as_ref(), data.y.as_ref()).with_disturbances(data.d.as_ref())],
     )
     .and_then(|model| model.with_metadata(meta(true)))
     .map_err(wrap("model with measured road"))?;
@@ -448,7 +448,7 @@ fn fit_ride_outputs(
     }
     identify(
         &ArxSpec::new(e.gpc.order, m, rc).disturbances(rd),
-        &[IdExperiment::new(data.u.as_ref(), data.y_ride.as_ref()).with_disturbances(d)],
+        &[Segment::new(data.u.as_ref(), data.y_ride.as_ref()).with_disturbances(d)],
     )
     .and_then(|model| {
         model.with_metadata(ModelMetadata {
@@ -659,7 +659,7 @@ pub fn fit_bilinear(e: &Experiment, data: &IdData) -> Result<ArxModel, SimError>
     let coupling: Vec<usize> = (m - rc..m).collect();
     identify(
         &ArxSpec::new(e.gpc.order, m, rc).bilinear(coupling),
-        &[IdExperiment::new(data.u.as_ref(), data.y.as_ref())],
+        &[Segment::new(data.u.as_ref(), data.y.as_ref())],
     )
     .and_then(|model| {
         model.with_metadata(ModelMetadata {

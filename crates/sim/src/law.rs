@@ -383,7 +383,7 @@ pub fn design(
     let mut ctl = AdaptiveGpc::new(model.clone(), spec, settings).map_err(err)?;
     if a.seed_with_identification {
         let data = &m.data;
-        let mut x = gpc_core::Experiment::new(data.u.as_ref(), data.y.as_ref());
+        let mut x = gpc_core::Segment::new(data.u.as_ref(), data.y.as_ref());
         if variant != Variant::Implicit {
             x = x.with_disturbances(data.d.as_ref());
         }

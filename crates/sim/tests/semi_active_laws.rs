@@ -4,7 +4,7 @@
 //! and skyhook on the same damper, on the full car and the quarter car.
 
 use faer::Mat;
-use gpc_core::{ArxSpec, Experiment as IdExperiment, identify};
+use gpc_core::{ArxSpec, Segment, identify};
 use sim::config::{ControllerKind, Experiment};
 use sim::identification::{IdData, simulate, simulate_semi_active};
 use sim::roads;
@@ -34,12 +34,12 @@ fn held_out_ride_fit(train: &IdData, test: &IdData, order: usize) -> (Vec<f64>, 
     let (m, rc, rd) = (train.y_ride.ncols(), train.u.ncols(), train.d.ncols());
     let model = identify(
         &ArxSpec::new(order, m, rc).disturbances(rd),
-        &[IdExperiment::new(train.u.as_ref(), train.y_ride.as_ref())
+        &[Segment::new(train.u.as_ref(), train.y_ride.as_ref())
             .with_disturbances(train.d.as_ref())],
     )
     .unwrap();
     let data =
-        IdExperiment::new(test.u.as_ref(), test.y_ride.as_ref()).with_disturbances(test.d.as_ref());
+        Segment::new(test.u.as_ref(), test.y_ride.as_ref()).with_disturbances(test.d.as_ref());
     let pred = model.predict(&data).unwrap();
     let sim = model.simulate(&data).unwrap();
     (

@@ -37,7 +37,7 @@
 use super::controller::check_signal;
 use super::{GpcController, GpcGains, GpcSettings};
 use crate::error::{ControlError, IdentificationError};
-use crate::ident::{ArxAccumulator, ArxSpec, Experiment};
+use crate::ident::{ArxAccumulator, ArxSpec, Segment};
 use crate::model::ArxModel;
 use faer::Mat;
 use rand::SeedableRng;
@@ -346,7 +346,7 @@ impl AdaptiveGpc {
     /// # Errors
     /// Data of other channels than the spec, or non-finite
     /// ([`ControlError::InvalidSettings`]).
-    pub fn seed(&mut self, data: &Experiment<'_>) -> Result<(), ControlError> {
+    pub fn seed(&mut self, data: &Segment<'_>) -> Result<(), ControlError> {
         self.acc
             .push(data)
             .map_err(|e| ControlError::InvalidSettings {
@@ -429,7 +429,7 @@ impl AdaptiveGpc {
         for j in 0..rd {
             self.d_row[(0, j)] = d_prev[j];
         }
-        let mut block = Experiment::new(self.u_row.as_ref(), self.y_row.as_ref());
+        let mut block = Segment::new(self.u_row.as_ref(), self.y_row.as_ref());
         if rd > 0 {
             block = block.with_disturbances(self.d_row.as_ref());
         }
@@ -497,7 +497,7 @@ impl AdaptiveGpc {
         y: &Mat<f64>,
         d: &Mat<f64>,
     ) -> Result<f64, IdentificationError> {
-        let mut e = Experiment::new(u.as_ref(), y.as_ref());
+        let mut e = Segment::new(u.as_ref(), y.as_ref());
         if d.ncols() > 0 {
             e = e.with_disturbances(d.as_ref());
         }

@@ -1,11 +1,11 @@
-//! The preparation of experiment data ([`Experiment`]) into the interleaved, scaled
+//! The preparation of experiment data ([`Segment`]) into the interleaved, scaled
 //! channel buffer.
 
 use super::spec::{ArxSpec, Layout};
 use crate::error::IdentificationError;
-pub use crate::experiment::Experiment;
-use crate::experiment::{check_finite, check_shapes};
 use crate::kernels::data::{interleave, sum_and_sum_of_squares, tree_sum};
+pub use crate::segment::Segment;
+use crate::segment::{check_finite, check_shapes};
 
 /// The experiments as one interleaved buffer `z` (sample-major: the `n_c` channels of a
 /// sample are contiguous), centred and scaled per channel.
@@ -31,7 +31,7 @@ impl Prepared {
 }
 
 /// Fills one time slot `[u, d, y, w]` of the interleaved buffer from row `k` of `exp`.
-pub(crate) fn fill_slot(layout: &Layout, exp: &Experiment<'_>, k: usize, slot: &mut [f64]) {
+pub(crate) fn fill_slot(layout: &Layout, exp: &Segment<'_>, k: usize, slot: &mut [f64]) {
     let (rc, rd, m) = (layout.rc, layout.rd, layout.m);
     for c in 0..rc {
         slot[c] = exp.u[(k, c)];
@@ -52,7 +52,7 @@ pub(crate) fn fill_slot(layout: &Layout, exp: &Experiment<'_>, k: usize, slot: &
 /// The bilinear products `w = u ⊗ y_c` of sample `k` as (channel in the slot, value).
 fn couplings<'a>(
     layout: &'a Layout,
-    exp: &'a Experiment<'_>,
+    exp: &'a Segment<'_>,
     k: usize,
 ) -> impl Iterator<Item = (usize, f64)> + 'a {
     let (mc, w0) = (layout.coupling.len(), layout.rc + layout.rd + layout.m);
@@ -83,7 +83,7 @@ pub(crate) fn channel_scale(enabled: bool, rms: f64) -> f64 {
 /// `w` are formed from them).
 fn source_columns<'e>(
     layout: &Layout,
-    exp: &Experiment<'e>,
+    exp: &Segment<'e>,
 ) -> impl Iterator<Item = faer::ColRef<'e, f64>> + 'e {
     let (u, y, d) = (exp.u, exp.y, exp.d);
     let rd = if d.is_some() { layout.rd } else { 0 };
@@ -110,7 +110,7 @@ fn centred_sum_of_squares(v: &[f64], mu: f64) -> f64 {
 /// samples in all.
 fn check_experiments(
     spec: &ArxSpec,
-    experiments: &[Experiment<'_>],
+    experiments: &[Segment<'_>],
 ) -> Result<usize, IdentificationError> {
     spec.validate()?;
     if experiments.is_empty() {
@@ -120,7 +120,7 @@ fn check_experiments(
         check_shapes(i, exp, spec.n_outputs, spec.n_controls, spec.n_disturbances)?;
     }
     let p = spec.order;
-    let samples: usize = experiments.iter().map(Experiment::len).sum();
+    let samples: usize = experiments.iter().map(Segment::len).sum();
     let windows: usize = experiments.iter().map(|e| e.len().saturating_sub(p)).sum();
     let needed = spec.n_regressors();
     if windows < needed {
@@ -140,7 +140,7 @@ fn check_experiments(
 pub(crate) fn prepare(
     spec: &ArxSpec,
     layout: &Layout,
-    experiments: &[Experiment<'_>],
+    experiments: &[Segment<'_>],
 ) -> Result<Prepared, IdentificationError> {
     let samples = check_experiments(spec, experiments)?;
     let nc = layout.nc;
@@ -262,7 +262,7 @@ pub(crate) fn prepare(
 /// The bilinear coupling channels of the samples `k0..` in `chunk`, centred and scaled.
 fn write_couplings(
     layout: &Layout,
-    exp: &Experiment<'_>,
+    exp: &Segment<'_>,
     mean: &[f64],
     scale: &[f64],
     k0: usize,
@@ -279,7 +279,7 @@ fn write_couplings(
 #[cfg(test)]
 mod tests {
     use super::channel_scale;
-    use super::{Experiment, prepare};
+    use super::{Segment, prepare};
 
     use crate::ident::spec::{ArxSpec, Layout};
     use faer::{Mat, MatRef};
@@ -303,8 +303,8 @@ mod tests {
             let (ur, yr, dr) = (rows(&u), rows(&y), rows(&d));
             let spec = ArxSpec::new(2, m, rc).disturbances(rd);
             let layout = Layout::new(&spec);
-            let mut contiguous = Experiment::new(u.as_ref(), y.as_ref());
-            let mut strided = Experiment::new(
+            let mut contiguous = Segment::new(u.as_ref(), y.as_ref());
+            let mut strided = Segment::new(
                 MatRef::from_row_major_slice(&ur, len, rc),
                 MatRef::from_row_major_slice(&yr, len, m),
             );

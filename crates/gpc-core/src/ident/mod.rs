@@ -7,7 +7,7 @@ pub(crate) mod solve;
 pub(crate) mod spec;
 mod stream;
 
-pub use data::Experiment;
+pub use data::Segment;
 pub use spec::{ArxSpec, LstsqMethod, SolverUsed};
 pub use stream::ArxAccumulator;
 
@@ -25,11 +25,11 @@ use spec::Layout;
 ///
 /// ```
 /// use faer::Mat;
-/// use gpc_core::{identify, ArxSpec, Experiment};
+/// use gpc_core::{identify, ArxSpec, Segment};
 /// // The identification oracle of docs/design.md §15.1.
 /// let u = Mat::from_fn(7, 1, |k, _| [1.0, -1.0, 2.0, 0.0, 1.0, -2.0, 1.0][k]);
 /// let y = Mat::from_fn(7, 1, |k, _| [0.5, 1.25, 1.775, 3.5375, 5.06375, 5.119375, 2.8844375][k]);
-/// let model = identify(&ArxSpec::new(2, 1, 1), &[Experiment::new(u.as_ref(), y.as_ref())])?;
+/// let model = identify(&ArxSpec::new(2, 1, 1), &[Segment::new(u.as_ref(), y.as_ref())])?;
 /// assert!((model.alpha(1)[(0, 0)] - 1.5).abs() < 1e-12);
 /// assert!((model.beta(2)[(0, 0)] - 0.25).abs() < 1e-12);
 /// # Ok::<(), gpc_core::IdentificationError>(())
@@ -40,7 +40,7 @@ use spec::Layout;
 /// array, experiment, row and column) or inputs that are not persistently exciting.
 pub fn identify(
     spec: &ArxSpec,
-    experiments: &[Experiment<'_>],
+    experiments: &[Segment<'_>],
 ) -> Result<ArxModel, IdentificationError> {
     let layout = Layout::new(spec);
     let prep = data::prepare(spec, &layout, experiments)?;

@@ -1,11 +1,11 @@
 //! Streaming identification: an accumulator of the extended Gram matrix.
 
-use super::data::{Experiment, channel_scale, fill_slot};
+use super::data::{Segment, channel_scale, fill_slot};
 use super::solve::{self, Solution, cholesky, cholesky_solve, factor_condition, normal_equations};
 use super::spec::{ArxSpec, Layout, SolverUsed};
 use crate::error::IdentificationError;
-use crate::experiment::check_experiment;
 use crate::model::ArxModel;
+use crate::segment::check_experiment;
 use faer::{Mat, MatRef, Side};
 
 /// Relative eigenvalue tolerance of the streaming solver's rank decisions on a Gram
@@ -32,14 +32,14 @@ const STREAM_COND_LIMIT: f64 = 1e7;
 ///
 /// ```
 /// use faer::Mat;
-/// use gpc_core::{identify, ArxAccumulator, ArxSpec, Experiment};
+/// use gpc_core::{identify, ArxAccumulator, ArxSpec, Segment};
 /// let u = Mat::from_fn(200, 1, |k, _| ((k * 7919) % 13) as f64 - 6.0);
 /// let mut y = Mat::<f64>::zeros(200, 1);
 /// for k in 1..200 { y[(k, 0)] = 0.8 * y[(k - 1, 0)] + u[(k - 1, 0)]; }
 /// let spec = ArxSpec::new(1, 1, 1);
 /// let mut acc = ArxAccumulator::new(spec.clone())?;
-/// acc.push(&Experiment::new(u.as_ref().subrows(0, 120), y.as_ref().subrows(0, 120)))?;
-/// acc.push(&Experiment::new(u.as_ref().subrows(120, 80), y.as_ref().subrows(120, 80)))?;
+/// acc.push(&Segment::new(u.as_ref().subrows(0, 120), y.as_ref().subrows(0, 120)))?;
+/// acc.push(&Segment::new(u.as_ref().subrows(120, 80), y.as_ref().subrows(120, 80)))?;
 /// let streamed = acc.estimate()?;
 /// assert!((streamed.alpha(1)[(0, 0)] - 0.8).abs() < 1e-10);
 /// # Ok::<(), gpc_core::IdentificationError>(())
@@ -140,7 +140,7 @@ impl ArxAccumulator {
     ///
     /// # Errors
     /// Shape mismatch or a non-finite value; nothing of the block is taken then.
-    pub fn push(&mut self, block: &Experiment<'_>) -> Result<(), IdentificationError> {
+    pub fn push(&mut self, block: &Segment<'_>) -> Result<(), IdentificationError> {
         let s = &self.spec;
         check_experiment(0, block, s.n_outputs, s.n_controls, s.n_disturbances)?;
         let nc = self.layout.nc;

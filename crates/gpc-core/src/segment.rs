@@ -1,5 +1,6 @@
-//! One identification experiment's data (samples in rows, channels in columns) and its
-//! shape and finiteness checks, shared by the identification and the model's prediction.
+//! One identification experiment's data, a [`Segment`] (samples in rows, channels in
+//! columns), and its shape and finiteness checks, shared by the identification and the
+//! model's prediction. (The experiment *file* of a study is `ridectl_sim::Experiment`.)
 
 use crate::error::{DataArray, IdentificationError};
 use faer::MatRef;
@@ -11,14 +12,14 @@ use faer::MatRef;
 ///
 /// ```
 /// use faer::Mat;
-/// use gpc_core::Experiment;
+/// use gpc_core::Segment;
 /// let u = Mat::<f64>::zeros(100, 2);
 /// let y = Mat::<f64>::zeros(100, 1);
-/// let exp = Experiment::new(u.as_ref(), y.as_ref());
+/// let exp = Segment::new(u.as_ref(), y.as_ref());
 /// assert_eq!(exp.len(), 100);
 /// ```
 #[derive(Debug, Clone, Copy)]
-pub struct Experiment<'a> {
+pub struct Segment<'a> {
     /// Control commands, `L × r_c`.
     pub u: MatRef<'a, f64>,
     /// Measured outputs, `L × m`.
@@ -27,7 +28,7 @@ pub struct Experiment<'a> {
     pub d: Option<MatRef<'a, f64>>,
 }
 
-impl<'a> Experiment<'a> {
+impl<'a> Segment<'a> {
     /// An experiment without measured disturbances.
     #[must_use]
     pub fn new(u: MatRef<'a, f64>, y: MatRef<'a, f64>) -> Self {
@@ -38,9 +39,9 @@ impl<'a> Experiment<'a> {
     ///
     /// ```
     /// use faer::Mat;
-    /// use gpc_core::Experiment;
+    /// use gpc_core::Segment;
     /// let (u, y, d) = (Mat::<f64>::zeros(10, 1), Mat::<f64>::zeros(10, 1), Mat::<f64>::zeros(10, 2));
-    /// let exp = Experiment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref());
+    /// let exp = Segment::new(u.as_ref(), y.as_ref()).with_disturbances(d.as_ref());
     /// assert!(exp.d.is_some());
     /// ```
     #[must_use]
@@ -53,9 +54,9 @@ impl<'a> Experiment<'a> {
     ///
     /// ```
     /// use faer::Mat;
-    /// use gpc_core::Experiment;
+    /// use gpc_core::Segment;
     /// let (u, y) = (Mat::<f64>::zeros(7, 1), Mat::<f64>::zeros(7, 1));
-    /// assert_eq!(Experiment::new(u.as_ref(), y.as_ref()).len(), 7);
+    /// assert_eq!(Segment::new(u.as_ref(), y.as_ref()).len(), 7);
     /// ```
     #[must_use]
     pub fn len(&self) -> usize {
@@ -66,9 +67,9 @@ impl<'a> Experiment<'a> {
     ///
     /// ```
     /// use faer::Mat;
-    /// use gpc_core::Experiment;
+    /// use gpc_core::Segment;
     /// let (u, y) = (Mat::<f64>::zeros(0, 1), Mat::<f64>::zeros(0, 1));
-    /// assert!(Experiment::new(u.as_ref(), y.as_ref()).is_empty());
+    /// assert!(Segment::new(u.as_ref(), y.as_ref()).is_empty());
     /// ```
     #[must_use]
     pub fn is_empty(&self) -> bool {
@@ -79,7 +80,7 @@ impl<'a> Experiment<'a> {
 /// Checks shapes and finiteness of one experiment against a spec's dimensions.
 pub(crate) fn check_experiment(
     index: usize,
-    exp: &Experiment<'_>,
+    exp: &Segment<'_>,
     m: usize,
     rc: usize,
     rd: usize,
@@ -91,7 +92,7 @@ pub(crate) fn check_experiment(
 /// Shapes only: rows agree, columns match the spec, disturbances present iff expected.
 pub(crate) fn check_shapes(
     index: usize,
-    exp: &Experiment<'_>,
+    exp: &Segment<'_>,
     m: usize,
     rc: usize,
     rd: usize,
@@ -136,7 +137,7 @@ pub(crate) fn check_shapes(
 }
 
 /// The first NaN or ±inf, by array (u, y, d), then column, then row.
-pub(crate) fn check_finite(index: usize, exp: &Experiment<'_>) -> Result<(), IdentificationError> {
+pub(crate) fn check_finite(index: usize, exp: &Segment<'_>) -> Result<(), IdentificationError> {
     let arrays = [
         (DataArray::U, Some(exp.u)),
         (DataArray::Y, Some(exp.y)),
