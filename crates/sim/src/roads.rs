@@ -212,7 +212,8 @@ pub fn load_any(name_or_file: &str) -> Result<Road, ConfigError> {
 /// Estimated ISO 8608 class of a road track: the displacement variance in the band
 /// `[n1, n2]` from a periodogram of the profile, divided by the variance a class road of
 /// waviness 2 has there, `Gd(n0)·n0²·(1/n1 − 1/n2)`, gives Gd(n0); the class is the
-/// nearest in ISO's ×4 steps. Returns `(Gd(n0) in m³, class letter)`.
+/// nearest in ISO's ×4 steps. Returns `(Gd(n0) in m³, class letter)`. The periodogram is
+/// an FFT, so a long road file costs `O(n log n)` with `n` samples every 0.05 m.
 #[must_use]
 pub fn estimate_iso8608(road: &Road, track: Track, length_m: f64) -> (f64, char) {
     let dx = 0.05;
@@ -228,18 +229,20 @@ pub fn estimate_iso8608(road: &Road, track: Track, length_m: f64) -> (f64, char)
     let (n1, n2) = (0.05, 2.0);
     let k1 = (n1 * l).ceil() as usize;
     let k2 = ((n2 * l).floor() as usize).min(n / 2);
-    let mut var = 0.0;
-    for k in k1.max(1)..=k2 {
-        let w = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
-        let (mut re, mut im) = (0.0, 0.0);
-        for (i, zi) in z.iter().enumerate() {
-            let (s, c) = (w * i as f64).sin_cos();
-            re += (zi - mean) * c;
-            im -= (zi - mean) * s;
-        }
-        // One-sided power of bin k: 2|Z_k|²/N².
-        var += 2.0 * (re * re + im * im) / (n as f64 * n as f64);
-    }
+    // The periodogram by FFT (rustfft), O(n log n): the DFT it replaces took O(n²) and did
+    // not finish on a long road file.
+    let mut spectrum: Vec<rustfft::num_complex::Complex<f64>> = z
+        .iter()
+        .map(|zi| rustfft::num_complex::Complex::new(zi - mean, 0.0))
+        .collect();
+    rustfft::FftPlanner::new()
+        .plan_fft_forward(n)
+        .process(&mut spectrum);
+    // One-sided power of bin k: 2|Z_k|²/N².
+    let var: f64 = spectrum[k1.max(1)..=k2]
+        .iter()
+        .map(|c| 2.0 * c.norm_sqr() / (n as f64 * n as f64))
+        .sum();
     let n0 = vehicle_dyn::road::iso8608::N0_CYCLES_PER_M;
     let gd = var / (n0 * n0 * (1.0 / n1 - 1.0 / n2));
     if gd <= 0.0 {
@@ -341,6 +344,40 @@ mod tests {
             let ratio = gd / class.gd_n0_m3();
             assert!(ratio > 0.7 && ratio < 1.4, "{ratio}");
         }
+    }
+
+    /// The FFT periodogram gives the band variance of the direct DFT sum (the second
+    /// method) within rounding, on an odd, non-power-of-two length.
+    #[test]
+    fn fft_estimate_equals_the_direct_dft() {
+        let t = Iso8608Params::class(RoadClass::D, 60.05, 3)
+            .generate()
+            .unwrap();
+        let road = Road::Table(Arc::new(t));
+        let (dx, length): (f64, f64) = (0.05, 60.05);
+        let n = (length / dx).floor() as usize;
+        let z: Vec<f64> = (0..n)
+            .map(|i| road.height_m(Track::Left, i as f64 * dx))
+            .collect();
+        let mean = z.iter().sum::<f64>() / n as f64;
+        let l = n as f64 * dx;
+        let (k1, k2) = (
+            (0.05 * l).ceil() as usize,
+            ((2.0 * l).floor() as usize).min(n / 2),
+        );
+        let mut var = 0.0;
+        for k in k1.max(1)..=k2 {
+            let w = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
+            let (re, im) = z.iter().enumerate().fold((0.0, 0.0), |(re, im), (i, zi)| {
+                let (s, c) = (w * i as f64).sin_cos();
+                (re + (zi - mean) * c, im - (zi - mean) * s)
+            });
+            var += 2.0 * (re * re + im * im) / (n as f64 * n as f64);
+        }
+        let n0 = vehicle_dyn::road::iso8608::N0_CYCLES_PER_M;
+        let direct = var / (n0 * n0 * (1.0 / 0.05 - 1.0 / 2.0));
+        let (gd, _) = estimate_iso8608(&road, Track::Left, length);
+        assert!((gd - direct).abs() <= 1e-9 * direct, "{gd} vs {direct}");
     }
 
     #[test]
