@@ -377,6 +377,10 @@ pub struct SweepSection {
     pub run_length_m: f64,
     /// Speeds whose time histories go into the MCAP log and the time-history plots, km/h.
     pub log_speeds_kmh: Vec<f64>,
+    /// The most control steps one run may take (default 2 000 000: 20 000 s at the 0.01 s
+    /// control period, a run's trace about 0.6 GB). A sweep with a slower speed is refused
+    /// before any work, with its estimate; raise this to run it.
+    pub max_run_steps: usize,
 }
 
 impl Default for SweepSection {
@@ -393,6 +397,7 @@ impl Default for SweepSection {
             ],
             run_length_m: 150.0,
             log_speeds_kmh: vec![50.0],
+            max_run_steps: 2_000_000,
         }
     }
 }
@@ -1147,6 +1152,7 @@ impl Experiment {
         }
         check_speeds(self, "sweep.speeds_kmh", &s.speeds_kmh)?;
         check_speeds(self, "sweep.log_speeds_kmh", &s.log_speeds_kmh)?;
+        self.check_run_steps()?;
         positive_finite(self, "sweep.run_length_m", s.run_length_m)?;
         if s.run_length_m > 100_000.0 {
             return Err(self.invalid("sweep.run_length_m", "must be ≤ 100 km"));
@@ -1182,6 +1188,36 @@ impl Experiment {
                         "overrides exist only for gpc-implicit, gpc-explicit, gpc-preview, gpc-constrained and bgpc",
                     ));
                 }
+            }
+        }
+        Ok(())
+    }
+
+    /// Every run's control steps within `sweep.max_run_steps` (checked before any work: a
+    /// very slow speed would otherwise run for hours, or overflow the trace's allocation).
+    fn check_run_steps(&self) -> Result<(), ConfigError> {
+        let s = &self.sweep;
+        if s.max_run_steps == 0 {
+            return Err(self.invalid("sweep.max_run_steps", "must be ≥ 1"));
+        }
+        if !(s.run_length_m.is_finite() && s.run_length_m > 0.0) {
+            return Ok(()); // reported by the run-length check
+        }
+        let dt = self.vehicle.control_period_s;
+        for (i, &v) in s.speeds_kmh.iter().enumerate() {
+            let steps = (s.run_length_m / (v / 3.6 * dt)).ceil();
+            if steps > s.max_run_steps as f64 {
+                return Err(self.invalid(
+                    format!("sweep.speeds_kmh[{i}]"),
+                    format!(
+                        "{v:?} km/h needs {steps:.3e} control steps for the {} m run (about \
+                         {:.3e} GB of trace), above sweep.max_run_steps = {}; give a higher speed or raise \
+                         sweep.max_run_steps",
+                        s.run_length_m,
+                        steps * TRACE_BYTES_PER_STEP / 1e9,
+                        s.max_run_steps
+                    ),
+                ));
             }
         }
         Ok(())
@@ -1656,6 +1692,9 @@ fn positive_finite(e: &Experiment, field: &str, v: f64) -> Result<(), ConfigErro
     }
 }
 
+/// Bytes of trace a full-car run keeps per control step (measured: 1.5 GB for 5.4e6 steps).
+const TRACE_BYTES_PER_STEP: f64 = 280.0;
+
 fn check_speeds(e: &Experiment, field: &str, v: &[f64]) -> Result<(), ConfigError> {
     for (i, s) in v.iter().enumerate() {
         if !(s.is_finite() && *s > 0.0 && *s <= 300.0) {
@@ -1704,6 +1743,20 @@ mod tests {
     #[test]
     fn bad_fields_are_named() {
         assert!(err("[sweep]\nspeeds_kmh = [10, -5]").contains("sweep.speeds_kmh[1]"));
+        // Too slow to run (1e-300 km/h overflowed the trace's allocation; 0.01 km/h ran
+        // for 42 s in 1.5 GB): refused with the estimate and how to lift it. At 0.01 s and
+        // 150 m, 0.027 km/h is exactly 2e6 steps.
+        for slow in ["1e-300", "0.01", "0.026"] {
+            let m = err(&format!("[sweep]\nspeeds_kmh = [40, {slow}]"));
+            assert!(
+                m.contains("sweep.speeds_kmh[1]") && m.contains("max_run_steps"),
+                "{m}"
+            );
+        }
+        let ok = "[sweep]\nspeeds_kmh = [0.028]";
+        assert!(Experiment::from_toml_str(ok, "t", Path::new(".")).is_ok());
+        let lifted = "[sweep]\nspeeds_kmh = [0.01]\nmax_run_steps = 6000000";
+        assert!(Experiment::from_toml_str(lifted, "t", Path::new(".")).is_ok());
         assert!(err("[sweep]\nroads = [\"moon\"]").contains("sweep.roads[0]"));
         assert!(err("[gpc]\nq1 = [1.0]").contains("gpc.q1"));
         assert!(err("[gpc]\nhc = 9").contains("gpc.hc"));
