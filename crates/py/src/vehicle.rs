@@ -69,22 +69,8 @@ fn presets<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
 // Roads
 // ---------------------------------------------------------------------------------------
 
-fn finite_road(name: &str, v: f64) -> PyResult<f64> {
-    if v.is_finite() {
-        Ok(v)
-    } else {
-        Err(rerr(format!("{name} must be finite, got {v}")))
-    }
-}
-
 fn track_of(s: &str) -> PyResult<Track> {
-    match convert::option(s).as_str() {
-        "left" | "l" => Ok(Track::Left),
-        "right" | "r" => Ok(Track::Right),
-        other => Err(rerr(format!(
-            "track must be \"left\" or \"right\", got {other:?}"
-        ))),
-    }
+    Track::from_name(&convert::option(s)).map_err(road_err)
 }
 
 /// A road profile: height over distance on two tracks (left and right wheel paths), in m.
@@ -114,19 +100,9 @@ impl PyRoad {
     #[staticmethod]
     #[pyo3(signature = (amplitude_m=0.10, wavelength_m=10.0, lead_in_m=30.0))]
     fn sine(amplitude_m: f64, wavelength_m: f64, lead_in_m: f64) -> PyResult<Self> {
-        finite_road("amplitude_m", amplitude_m)?;
-        finite_road("lead_in_m", lead_in_m)?;
-        if !(wavelength_m.is_finite() && wavelength_m > 0.0) {
-            return Err(rerr(format!(
-                "wavelength_m must be finite and > 0, got {wavelength_m}"
-            )));
-        }
+        let sine = SineRoad::new(amplitude_m, wavelength_m, lead_in_m).map_err(road_err)?;
         Ok(Self {
-            profile: Road::Sine(SineRoad {
-                amplitude_m,
-                wavelength_m,
-                lead_in_m,
-            }),
+            profile: Road::Sine(sine),
             description: format!(
                 "sine(amplitude_m={amplitude_m}, wavelength_m={wavelength_m}, lead_in_m={lead_in_m})"
             ),
@@ -143,28 +119,9 @@ impl PyRoad {
         end_m: f64,
         envelope_length_m: Option<f64>,
     ) -> PyResult<Self> {
-        finite_road("height_m", height_m)?;
-        finite_road("start_m", start_m)?;
-        finite_road("end_m", end_m)?;
-        if end_m < start_m {
-            return Err(rerr(format!(
-                "end_m ({end_m}) must not be before start_m ({start_m})"
-            )));
-        }
-        if let Some(l) = envelope_length_m
-            && !(l.is_finite() && l >= 0.0)
-        {
-            return Err(rerr(format!(
-                "envelope_length_m must be finite and >= 0, got {l}"
-            )));
-        }
+        let curb = CurbRoad::new(height_m, start_m, end_m, envelope_length_m).map_err(road_err)?;
         Ok(Self {
-            profile: Road::Curb(CurbRoad {
-                height_m,
-                start_m,
-                end_m,
-                envelope_length_m,
-            }),
+            profile: Road::Curb(curb),
             description: format!("curb(height_m={height_m}, start_m={start_m}, end_m={end_m})"),
         })
     }
@@ -322,18 +279,7 @@ impl PyRoad {
                         "length_m is needed to tabulate an analytic road (sine, curb, flat)".into(),
                     ));
                 };
-                if !(length.is_finite() && length > 0.0 && dx_m.is_finite() && dx_m > 0.0)
-                    || length / dx_m > 1e7
-                {
-                    return Err(rerr(format!(
-                        "length_m ({length}) and dx_m ({dx_m}) must be > 0 and give at most 1e7 points"
-                    )));
-                }
-                let n = (length / dx_m).round() as usize + 1;
-                let x: Vec<f64> = (0..n).map(|i| i as f64 * dx_m).collect();
-                let l = x.iter().map(|&x| other.height_m(Track::Left, x)).collect();
-                let r = x.iter().map(|&x| other.height_m(Track::Right, x)).collect();
-                TabulatedRoad::new(x, l, r)
+                TabulatedRoad::sampled(other, length, dx_m)
                     .map_err(road_err)?
                     .to_csv_string()
             }
@@ -350,47 +296,6 @@ impl PyRoad {
 // ---------------------------------------------------------------------------------------
 // Plants
 // ---------------------------------------------------------------------------------------
-
-fn parse_quantity(s: &str) -> Option<Quantity> {
-    let s = s.trim().to_lowercase().replace('-', "_");
-    let (base, index) = match s.find('[') {
-        Some(i) if s.ends_with(']') => (&s[..i], s[i + 1..s.len() - 1].trim().parse().ok()?),
-        Some(_) => return None,
-        None => (s.as_str(), 0usize),
-    };
-    Some(match base {
-        "heave" => Quantity::Heave,
-        "heave_velocity" => Quantity::HeaveVelocity,
-        "heave_accel" => Quantity::HeaveAccel,
-        "pitch" => Quantity::Pitch,
-        "pitch_rate" => Quantity::PitchRate,
-        "pitch_accel" => Quantity::PitchAccel,
-        "roll" => Quantity::Roll,
-        "roll_rate" => Quantity::RollRate,
-        "roll_accel" => Quantity::RollAccel,
-        "stroke" => Quantity::Stroke(index),
-        "stroke_velocity" => Quantity::StrokeVelocity(index),
-        "wheel_heave" => Quantity::WheelHeave(index),
-        "wheel_accel" => Quantity::WheelAccel(index),
-        "tire_force" => Quantity::TireForce(index),
-        "wheel_load" => Quantity::WheelLoad(index),
-        "suspension_force" => Quantity::SuspensionForce(index),
-        "element_force" => Quantity::ElementForce(index),
-        "stop_force" => Quantity::StopForce(index),
-        "road_height" => Quantity::RoadHeight(index),
-        _ => return None,
-    })
-}
-
-const QUANTITY_HELP: &str = "heave, heave_velocity, heave_accel, pitch, pitch_rate, \
-    pitch_accel, roll, roll_rate, roll_accel, or per corner i: stroke[i], stroke_velocity[i], \
-    wheel_heave[i], wheel_accel[i], tire_force[i], wheel_load[i], suspension_force[i], \
-    element_force[i], stop_force[i], road_height[i]";
-
-fn quantity_arg(s: &str) -> PyResult<Quantity> {
-    parse_quantity(s)
-        .ok_or_else(|| verr(format!("unknown quantity {s:?} (known: {QUANTITY_HELP})")))
-}
 
 /// Sensors: None (the plant's default), "si" (default channels unscaled), or a list of
 /// quantity names, (name, quantity) or (name, quantity, scale) tuples.
@@ -421,15 +326,9 @@ fn sensors_of(obj: Option<&Bound<'_, PyAny>>, default: SensorModel) -> PyResult<
                 "sensors[{k}] must be a quantity name or a (name, quantity[, scale]) tuple"
             )));
         };
-        if !scale.is_finite() {
-            return Err(verr(format!("sensors[{k}]: scale must be finite")));
-        }
-        channels.push(SensorChannel::new(&name, quantity_arg(&quantity)?, scale));
+        channels.push(SensorChannel::from_spec(k, &name, &quantity, scale).map_err(vehicle_err)?);
     }
-    if channels.is_empty() {
-        return Err(verr("sensors must list at least one channel".into()));
-    }
-    Ok(SensorModel { channels })
+    SensorModel::from_channels(channels).map_err(vehicle_err)
 }
 
 /// Merges `overrides` into the JSON form of a parameter set (recursively for tables);
@@ -888,7 +787,7 @@ impl PyPlant {
     /// One quantity at the end of the last step, SI, by name ("heave_accel", "pitch",
     /// "stroke[2]", "tire_force[0]", …).
     fn quantity(&self, name: &str) -> PyResult<f64> {
-        let q = quantity_arg(name)?;
+        let q: Quantity = name.parse().map_err(vehicle_err)?;
         self.core
             .plant
             .quantity(q)
@@ -911,18 +810,7 @@ impl PyPlant {
         d.set_item("b", dmatrix_to_py(py, &lin.b))?;
         d.set_item("c", dmatrix_to_py(py, &lin.c))?;
         d.set_item("d", dmatrix_to_py(py, &lin.d))?;
-        let nc = lin.n_corners;
-        let mut inputs = Vec::new();
-        for (prefix, _) in [
-            ("force_n", 0),
-            ("road_height_m", 1),
-            ("road_velocity_mps", 2),
-        ] {
-            for c in 0..nc {
-                inputs.push(format!("{prefix}[{c}]"));
-            }
-        }
-        d.set_item("input_names", inputs)?;
+        d.set_item("input_names", lin.input_names())?;
         d.set_item("output_names", self.sensor_names())?;
         let modes = PyList::empty(py);
         for mode in lin.modes() {
@@ -937,7 +825,7 @@ impl PyPlant {
             modes.append(md)?;
         }
         d.set_item("modes", modes)?;
-        d.set_item("n_corners", nc)?;
+        d.set_item("n_corners", lin.n_corners)?;
         Ok(d)
     }
 }

@@ -66,6 +66,74 @@ pub enum RoadError {
         /// What the value must satisfy.
         reason: &'static str,
     },
+    /// A road parameter (a length or height, m) is NaN or infinite.
+    #[error("{field} must be finite, got {value}")]
+    NotFinite {
+        /// Name of the parameter.
+        field: &'static str,
+        /// The offending value.
+        value: f64,
+    },
+    /// A road parameter is not finite or outside its bound.
+    #[error("{field} must be finite and {bound}, got {value}")]
+    OutOfBound {
+        /// Name of the parameter.
+        field: &'static str,
+        /// The offending value.
+        value: f64,
+        /// The bound it must satisfy, e.g. `> 0`.
+        bound: &'static str,
+    },
+    /// A curb that ends before it starts.
+    #[error("end_m ({end_m}) must not be before start_m ({start_m})")]
+    CurbEnds {
+        /// Start of the curb, m.
+        start_m: f64,
+        /// End of the curb, m.
+        end_m: f64,
+    },
+    /// A track name that is neither left nor right.
+    #[error("track must be \"left\" or \"right\", got {name:?}")]
+    UnknownTrack {
+        /// The name given.
+        name: String,
+    },
+    /// An analytic road cannot be sampled over this length and spacing.
+    #[error("length_m ({length_m}) and dx_m ({dx_m}) must be > 0 and give at most 1e7 points")]
+    Sampling {
+        /// Length to sample, m.
+        length_m: f64,
+        /// Sample spacing, m.
+        dx_m: f64,
+    },
+}
+
+/// A quantity name that [`Quantity::parse`](crate::Quantity::parse) does not know.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "unknown quantity {name:?} (known: {})",
+    crate::quantity::QUANTITY_NAMES
+)]
+pub struct UnknownQuantity {
+    /// The name given.
+    pub name: String,
+}
+
+/// A sensor channel list that cannot be built from names.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SensorSpecError {
+    /// Channel `index` (0-based) has a NaN or infinite scale.
+    #[error("sensors[{index}]: scale must be finite")]
+    Scale {
+        /// The channel's index in the list.
+        index: usize,
+    },
+    /// A channel names an unknown quantity.
+    #[error(transparent)]
+    Quantity(#[from] UnknownQuantity),
+    /// The list is empty.
+    #[error("sensors must list at least one channel")]
+    Empty,
 }
 
 /// A plant step that cannot be taken.

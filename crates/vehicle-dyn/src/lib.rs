@@ -34,17 +34,19 @@ pub mod kernels;
 pub mod linear;
 pub mod params;
 pub mod plant;
+pub mod quantity;
 pub mod quarter_car;
 pub mod road;
 pub mod sensors;
 
-pub use error::{ParamError, RoadError, SensorError, StepError};
+pub use error::{ParamError, RoadError, SensorError, SensorSpecError, StepError, UnknownQuantity};
 pub use force_element::{ELEMENT_STATES, ElementState, ForceElement};
 pub use full_car::FullCar;
 pub use integrate::Integrator;
 pub use linear::{LinearModel, Mode};
 pub use params::{CornerParams, FullCarParams, QuarterCarParams, SuspensionParams, TireParams};
 pub use plant::{Corner, Plant, Quantity};
+pub use quantity::QUANTITY_NAMES;
 pub use quarter_car::QuarterCar;
 pub use sensors::{SensorChannel, SensorModel};
 

@@ -47,6 +47,26 @@ impl LinearModel {
         2 * self.n_corners + corner
     }
 
+    /// Names of the inputs in column order: `force_n[i]`, then `road_height_m[i]`, then
+    /// `road_velocity_mps[i]` for each corner i.
+    ///
+    /// ```
+    /// use vehicle_dyn::{Plant, QuarterCar, SensorModel};
+    /// let car = QuarterCar::new(&Default::default(), Default::default()).unwrap();
+    /// let lin = car.linearize(&SensorModel::quarter_car()).unwrap();
+    /// assert_eq!(lin.input_names(), ["force_n[0]", "road_height_m[0]", "road_velocity_mps[0]"]);
+    /// ```
+    pub fn input_names(&self) -> Vec<String> {
+        let nc = self.n_corners;
+        let mut inputs = Vec::new();
+        for prefix in ["force_n", "road_height_m", "road_velocity_mps"] {
+            for c in 0..nc {
+                inputs.push(format!("{prefix}[{c}]"));
+            }
+        }
+        inputs
+    }
+
     /// The modes (eigenvalues of A with Im λ ≥ 0), sorted by natural frequency.
     pub fn modes(&self) -> Vec<Mode> {
         let ev = self.a.complex_eigenvalues();

@@ -1,7 +1,7 @@
 //! Sensor models (docs/design.md §8): which quantities are measured and in what units.
 
 use crate::GRAVITY_MPS2;
-use crate::error::SensorError;
+use crate::error::{SensorError, SensorSpecError};
 use crate::plant::{Plant, Quantity};
 
 /// One sensor channel: a quantity and the factor from SI to the reported unit.
@@ -23,6 +23,24 @@ impl SensorChannel {
             quantity,
             scale,
         }
+    }
+
+    /// Channel `index` of a list given by names: `quantity` is parsed by
+    /// [`Quantity::parse`] and reported × `scale` under `name`.
+    ///
+    /// # Errors
+    /// [`SensorSpecError::Scale`] for a NaN or infinite scale (checked first), else
+    /// [`SensorSpecError::Quantity`] for an unknown quantity name.
+    pub fn from_spec(
+        index: usize,
+        name: &str,
+        quantity: &str,
+        scale: f64,
+    ) -> Result<Self, SensorSpecError> {
+        if !scale.is_finite() {
+            return Err(SensorSpecError::Scale { index });
+        }
+        Ok(SensorChannel::new(name, quantity.parse()?, scale))
     }
 }
 
@@ -58,6 +76,17 @@ impl Default for SensorModel {
 }
 
 impl SensorModel {
+    /// A model of `channels` (e.g. built with [`SensorChannel::from_spec`]).
+    ///
+    /// # Errors
+    /// [`SensorSpecError::Empty`] when there are none.
+    pub fn from_channels(channels: Vec<SensorChannel>) -> Result<Self, SensorSpecError> {
+        if channels.is_empty() {
+            return Err(SensorSpecError::Empty);
+        }
+        Ok(SensorModel { channels })
+    }
+
     /// Quarter-car default: sprung-mass acceleration in m/s² and suspension stroke in m.
     pub fn quarter_car() -> Self {
         Self {
@@ -128,5 +157,37 @@ impl SensorModel {
                 * c.scale;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn channels_from_names_check_scale_then_quantity() {
+        let c = SensorChannel::from_spec(0, "pitch_deg", "pitch", 57.3).unwrap();
+        assert_eq!(c, SensorChannel::new("pitch_deg", Quantity::Pitch, 57.3));
+        assert_eq!(
+            SensorChannel::from_spec(2, "x", "nothing", f64::NAN),
+            Err(SensorSpecError::Scale { index: 2 })
+        );
+        let e = SensorChannel::from_spec(1, "x", "nothing", 1.0).unwrap_err();
+        assert!(matches!(e, SensorSpecError::Quantity(_)));
+        assert!(
+            e.to_string()
+                .starts_with("unknown quantity \"nothing\" (known: heave,")
+        );
+    }
+
+    #[test]
+    fn a_model_needs_a_channel() {
+        assert_eq!(
+            SensorModel::from_channels(Vec::new()),
+            Err(SensorSpecError::Empty)
+        );
+        let c = SensorChannel::new("heave_m", Quantity::Heave, 1.0);
+        let m = SensorModel::from_channels(vec![c.clone()]).unwrap();
+        assert_eq!(m.channels, vec![c]);
     }
 }

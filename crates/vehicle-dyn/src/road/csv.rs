@@ -243,6 +243,42 @@ impl TabulatedRoad {
         Self::from_csv_str(&text, &name)
     }
 
+    /// `profile` sampled every `dx_m` from 0 to `length_m` (both m): the
+    /// `round(length_m / dx_m) + 1` points `i · dx_m` and both tracks' heights there.
+    ///
+    /// ```
+    /// use vehicle_dyn::road::{RoadProfile, SineRoad, TabulatedRoad, Track};
+    /// let t = TabulatedRoad::sampled(&SineRoad::report(), 50.0, 0.05).unwrap();
+    /// assert_eq!(t.distances_m().len(), 1001);
+    /// assert_eq!(t.height_m(Track::Left, 32.5), SineRoad::report().height_m(Track::Left, 32.5));
+    /// ```
+    ///
+    /// # Errors
+    /// [`RoadError::Sampling`] unless both are finite and > 0 and give at most 10⁷ points.
+    pub fn sampled<R: RoadProfile + ?Sized>(
+        profile: &R,
+        length_m: f64,
+        dx_m: f64,
+    ) -> Result<Self, RoadError> {
+        let length = length_m;
+        if !(length.is_finite() && length > 0.0 && dx_m.is_finite() && dx_m > 0.0)
+            || length / dx_m > 1e7
+        {
+            return Err(RoadError::Sampling { length_m, dx_m });
+        }
+        let n = (length / dx_m).round() as usize + 1;
+        let x: Vec<f64> = (0..n).map(|i| i as f64 * dx_m).collect();
+        let l = x
+            .iter()
+            .map(|&x| profile.height_m(Track::Left, x))
+            .collect();
+        let r = x
+            .iter()
+            .map(|&x| profile.height_m(Track::Right, x))
+            .collect();
+        TabulatedRoad::new(x, l, r)
+    }
+
     /// The CSV text `distance_m,left_m,right_m` (distance to 1 µm, heights to 0.1 µm).
     pub fn to_csv_string(&self) -> String {
         let mut s = String::with_capacity(40 * self.x.len() + 32);

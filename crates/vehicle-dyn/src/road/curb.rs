@@ -1,6 +1,7 @@
 //! The report's curb (docs/design.md §11.1).
 
-use super::{RoadProfile, Track};
+use super::{RoadProfile, Track, finite};
+use crate::error::RoadError;
 
 /// `z = height_m` for `start_m ≤ x < end_m`, otherwise 0, on both tracks. By default the
 /// steps are true steps (infinite slope, reported as slope 0); with
@@ -19,6 +20,48 @@ pub struct CurbRoad {
 }
 
 impl CurbRoad {
+    /// A curb `height_m` high from `start_m` to `end_m`, with true steps unless
+    /// `envelope_length_m` (a tire-envelope moving average) is given (all m).
+    ///
+    /// ```
+    /// use vehicle_dyn::road::CurbRoad;
+    /// assert_eq!(CurbRoad::new(0.10, 30.0, 40.0, None).unwrap(), CurbRoad::report());
+    /// assert!(CurbRoad::new(0.10, 40.0, 30.0, None).is_err());
+    /// ```
+    ///
+    /// # Errors
+    /// [`RoadError::NotFinite`] for a NaN or infinite height, start or end (in that order),
+    /// [`RoadError::CurbEnds`] when the end is before the start, [`RoadError::OutOfBound`]
+    /// for an envelope length that is not finite and ≥ 0.
+    pub fn new(
+        height_m: f64,
+        start_m: f64,
+        end_m: f64,
+        envelope_length_m: Option<f64>,
+    ) -> Result<Self, RoadError> {
+        finite("height_m", height_m)?;
+        finite("start_m", start_m)?;
+        finite("end_m", end_m)?;
+        if end_m < start_m {
+            return Err(RoadError::CurbEnds { start_m, end_m });
+        }
+        if let Some(l) = envelope_length_m
+            && !(l.is_finite() && l >= 0.0)
+        {
+            return Err(RoadError::OutOfBound {
+                field: "envelope_length_m",
+                value: l,
+                bound: ">= 0",
+            });
+        }
+        Ok(Self {
+            height_m,
+            start_m,
+            end_m,
+            envelope_length_m,
+        })
+    }
+
     /// The report's curb: 0.10 m high from 30 m to 40 m, true steps.
     ///
     /// ```

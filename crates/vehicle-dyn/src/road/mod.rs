@@ -18,6 +18,8 @@ pub use perryman::{PERRYMAN3_SURROGATE_SEED, perryman3_surrogate, perryman3_surr
 pub use sine::SineRoad;
 pub use wheel_inputs::WheelInputs;
 
+use crate::error::RoadError;
+
 /// Left or right wheel track (ISO 8855: y left).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Track {
@@ -25,6 +27,38 @@ pub enum Track {
     Left,
     /// The right wheel path.
     Right,
+}
+
+impl Track {
+    /// The track called `name`: `"left"` or `"l"`, `"right"` or `"r"` (as given: callers
+    /// normalise case and separators).
+    ///
+    /// ```
+    /// use vehicle_dyn::road::Track;
+    /// assert_eq!(Track::from_name("r").unwrap(), Track::Right);
+    /// assert!(Track::from_name("middle").is_err());
+    /// ```
+    ///
+    /// # Errors
+    /// [`RoadError::UnknownTrack`] for any other name.
+    pub fn from_name(name: &str) -> Result<Track, RoadError> {
+        match name {
+            "left" | "l" => Ok(Track::Left),
+            "right" | "r" => Ok(Track::Right),
+            other => Err(RoadError::UnknownTrack {
+                name: other.to_owned(),
+            }),
+        }
+    }
+}
+
+/// `value` if it is finite, else [`RoadError::NotFinite`] naming `field`.
+pub(crate) fn finite(field: &'static str, value: f64) -> Result<f64, RoadError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(RoadError::NotFinite { field, value })
+    }
 }
 
 /// A road height profile over distance, m, on two tracks.
@@ -153,5 +187,89 @@ impl RoadProfile for FlatRoad {
     }
     fn slope(&self, _track: Track, _x_m: f64) -> f64 {
         0.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn track_names() {
+        assert_eq!(Track::from_name("left").unwrap(), Track::Left);
+        assert_eq!(Track::from_name("l").unwrap(), Track::Left);
+        assert_eq!(Track::from_name("right").unwrap(), Track::Right);
+        assert_eq!(
+            Track::from_name("centre").unwrap_err().to_string(),
+            "track must be \"left\" or \"right\", got \"centre\""
+        );
+    }
+
+    #[test]
+    fn sine_checks_in_order() {
+        let msg = |r: Result<SineRoad, RoadError>| r.unwrap_err().to_string();
+        assert_eq!(
+            msg(SineRoad::new(f64::NAN, f64::NAN, f64::NAN)),
+            "amplitude_m must be finite, got NaN"
+        );
+        assert_eq!(
+            msg(SineRoad::new(0.1, 0.0, f64::INFINITY)),
+            "lead_in_m must be finite, got inf"
+        );
+        assert_eq!(
+            msg(SineRoad::new(0.1, -2.0, 0.0)),
+            "wavelength_m must be finite and > 0, got -2"
+        );
+        let r = SineRoad::new(0.05, 4.0, 1.0).unwrap();
+        assert_eq!(
+            (r.amplitude_m, r.wavelength_m, r.lead_in_m),
+            (0.05, 4.0, 1.0)
+        );
+    }
+
+    #[test]
+    fn curb_checks_in_order() {
+        let msg = |r: Result<CurbRoad, RoadError>| r.unwrap_err().to_string();
+        assert_eq!(
+            msg(CurbRoad::new(0.1, f64::NAN, 1.0, None)),
+            "start_m must be finite, got NaN"
+        );
+        assert_eq!(
+            msg(CurbRoad::new(0.1, 5.0, 4.0, Some(-1.0))),
+            "end_m (4) must not be before start_m (5)"
+        );
+        assert_eq!(
+            msg(CurbRoad::new(0.1, 4.0, 5.0, Some(-1.0))),
+            "envelope_length_m must be finite and >= 0, got -1"
+        );
+        let c = CurbRoad::new(0.2, 4.0, 4.0, Some(0.25)).unwrap();
+        assert_eq!(c.envelope_length_m, Some(0.25));
+    }
+
+    #[test]
+    fn sampling_needs_a_positive_length_and_spacing() {
+        for (length, dx) in [(0.0, 0.05), (10.0, 0.0), (f64::NAN, 0.05), (1e6, 0.05)] {
+            assert!(
+                matches!(
+                    TabulatedRoad::sampled(&FlatRoad, length, dx),
+                    Err(RoadError::Sampling { .. })
+                ),
+                "{length} {dx}"
+            );
+        }
+        assert_eq!(
+            TabulatedRoad::sampled(&FlatRoad, 0.0, 0.05)
+                .unwrap_err()
+                .to_string(),
+            "length_m (0) and dx_m (0.05) must be > 0 and give at most 1e7 points"
+        );
+        let c = CurbRoad::report();
+        let t = TabulatedRoad::sampled(&c, 50.0, 0.1).unwrap();
+        assert_eq!(t.distances_m().len(), 501);
+        assert_eq!(t.distances_m()[300], 300.0 * 0.1);
+        assert_eq!(
+            t.heights_m(Track::Right)[350],
+            c.height_m(Track::Right, 35.0)
+        );
     }
 }

@@ -1,6 +1,7 @@
 //! The report's sine road (docs/design.md §11.1).
 
-use super::{RoadProfile, Track};
+use super::{RoadProfile, Track, finite};
+use crate::error::RoadError;
 use std::f64::consts::PI;
 
 /// `z = 0` for `x < lead_in_m`, then `z = amplitude_m · sin(2π (x − lead_in_m) / wavelength_m)`,
@@ -16,6 +17,34 @@ pub struct SineRoad {
 }
 
 impl SineRoad {
+    /// A sine road of `amplitude_m` and `wavelength_m` after a flat `lead_in_m` (all m).
+    ///
+    /// ```
+    /// use vehicle_dyn::road::SineRoad;
+    /// assert_eq!(SineRoad::new(0.10, 10.0, 30.0).unwrap(), SineRoad::report());
+    /// assert!(SineRoad::new(0.10, 0.0, 30.0).is_err());
+    /// ```
+    ///
+    /// # Errors
+    /// [`RoadError::NotFinite`] for a NaN or infinite amplitude or lead-in (checked in that
+    /// order), then [`RoadError::OutOfBound`] for a wavelength that is not finite and > 0.
+    pub fn new(amplitude_m: f64, wavelength_m: f64, lead_in_m: f64) -> Result<Self, RoadError> {
+        finite("amplitude_m", amplitude_m)?;
+        finite("lead_in_m", lead_in_m)?;
+        if !(wavelength_m.is_finite() && wavelength_m > 0.0) {
+            return Err(RoadError::OutOfBound {
+                field: "wavelength_m",
+                value: wavelength_m,
+                bound: "> 0",
+            });
+        }
+        Ok(Self {
+            amplitude_m,
+            wavelength_m,
+            lead_in_m,
+        })
+    }
+
     /// The report's road: 0.10 m amplitude, 10 m wavelength, 30 m lead-in.
     ///
     /// ```
