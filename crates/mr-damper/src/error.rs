@@ -39,6 +39,34 @@ pub enum DamperError {
     InvalidTest(&'static str),
 }
 
+/// A preset damper that cannot be built by name ([`crate::presets::by_name`]).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PresetError {
+    /// No preset has this name.
+    #[error("unknown MR damper preset {name:?} (known: {})", crate::presets::NAMES.join(", "))]
+    Unknown {
+        /// The name given.
+        name: String,
+    },
+    /// The force scale of the Spencer model is not finite and > 0.
+    #[error("force_scale must be finite and > 0, got {value}")]
+    ForceScale {
+        /// The ratio given.
+        value: f64,
+    },
+    /// An option given for a preset it does not apply to.
+    #[error("{option} applies to the {preset} preset only")]
+    NotApplicable {
+        /// The option, e.g. `pre_yield_stroke_m`.
+        option: &'static str,
+        /// The preset it applies to.
+        preset: &'static str,
+    },
+    /// The model rejected the resulting parameters.
+    #[error(transparent)]
+    Damper(#[from] DamperError),
+}
+
 /// Checks that `value` is finite and strictly positive.
 pub(crate) fn positive(name: &'static str, value: f64) -> Result<f64, DamperError> {
     if value.is_finite() && value > 0.0 {

@@ -47,7 +47,7 @@ mod tanh;
 pub use bidirectional_pm::{BidirectionalPmDamper, BidirectionalPmParams, Hysteresis, PmState};
 pub use bouc_wen::{BoucWenState, SpencerBoucWen, SpencerParams};
 pub use coil::{CoilCommand, CoilDriver, CoilParams};
-pub use error::DamperError;
+pub use error::{DamperError, PresetError};
 pub use fluid::{FluidCurve, MU_0};
 pub use inverse::{ForceInterval, InverseModel};
 pub use tanh::{TanhDamper, TanhParams};

@@ -6,6 +6,7 @@
 use crate::bidirectional_pm::{BidirectionalPmDamper, BidirectionalPmParams, Hysteresis};
 use crate::bouc_wen::{SpencerBoucWen, SpencerParams};
 use crate::coil::{CoilDriver, CoilParams};
+use crate::error::PresetError;
 use crate::fluid::FluidCurve;
 use crate::tanh::{TanhDamper, TanhParams};
 
@@ -128,4 +129,150 @@ pub fn rd_8040_1_tanh() -> TanhDamper {
 /// ```
 pub fn default_coil() -> CoilDriver {
     CoilDriver::new(CoilParams::default_driver()).expect("preset parameters are valid")
+}
+
+/// Names of the damper presets [`by_name`] builds, the default first.
+pub const NAMES: [&str; 3] = ["hmmwv-bidirectional", "spencer-1997", "rd-8040-1-tanh"];
+
+/// A preset damper: each model type its own variant, so that its state type stays static.
+#[derive(Debug, Clone)]
+pub enum PresetDamper {
+    /// [`hmmwv_bidirectional`], with Dahl hysteresis if a pre-yield stroke was given.
+    Bidirectional(BidirectionalPmDamper),
+    /// [`spencer_1997`], its forces scaled if a force scale was given.
+    Spencer(SpencerBoucWen),
+    /// [`rd_8040_1_tanh`].
+    Tanh(TanhDamper),
+}
+
+/// The preset damper called `name` (one of [`NAMES`]) with its options:
+/// `pre_yield_stroke_m` (the bidirectional damper only: Dahl hysteresis with this pre-yield
+/// stroke, m, instead of the memoryless smooth sign) and `force_scale` (the Spencer model
+/// only: its forces α, c_0, c_1 scaled by this ratio).
+///
+/// # Example
+///
+/// ```
+/// use mr_damper::presets::{self, PresetDamper};
+/// assert!(matches!(presets::by_name("spencer-1997", None, Some(2.0)), Ok(PresetDamper::Spencer(_))));
+/// assert!(presets::by_name("spencer-1997", Some(1e-3), None).is_err());
+/// ```
+///
+/// # Errors
+/// [`PresetError::Unknown`] for another name; [`PresetError::ForceScale`] for a force
+/// scale that is not finite and > 0; [`PresetError::Damper`] when the model rejects the
+/// pre-yield stroke; then [`PresetError::NotApplicable`] for an option the preset does not
+/// take.
+pub fn by_name(
+    name: &str,
+    pre_yield_stroke_m: Option<f64>,
+    force_scale: Option<f64>,
+) -> Result<PresetDamper, PresetError> {
+    let model = match name {
+        "hmmwv-bidirectional" => {
+            let d = hmmwv_bidirectional();
+            PresetDamper::Bidirectional(match pre_yield_stroke_m {
+                Some(x) => d.with_hysteresis(Hysteresis::Dahl {
+                    pre_yield_stroke_m: x,
+                })?,
+                None => d,
+            })
+        }
+        "spencer-1997" => PresetDamper::Spencer(match force_scale {
+            Some(s) => {
+                if !(s.is_finite() && s > 0.0) {
+                    return Err(PresetError::ForceScale { value: s });
+                }
+                SpencerBoucWen::new(SpencerParams::spencer_1997().scaled_forces(s))?
+            }
+            None => spencer_1997(),
+        }),
+        "rd-8040-1-tanh" => PresetDamper::Tanh(rd_8040_1_tanh()),
+        other => {
+            return Err(PresetError::Unknown {
+                name: other.to_owned(),
+            });
+        }
+    };
+    if pre_yield_stroke_m.is_some() && !matches!(model, PresetDamper::Bidirectional(_)) {
+        return Err(PresetError::NotApplicable {
+            option: "pre_yield_stroke_m",
+            preset: NAMES[0],
+        });
+    }
+    if force_scale.is_some() && !matches!(model, PresetDamper::Spencer(_)) {
+        return Err(PresetError::NotApplicable {
+            option: "force_scale",
+            preset: NAMES[1],
+        });
+    }
+    Ok(model)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::DamperModel;
+
+    #[test]
+    fn every_name_builds_its_model() {
+        assert!(matches!(
+            by_name(NAMES[0], None, None),
+            Ok(PresetDamper::Bidirectional(d)) if d == hmmwv_bidirectional()
+        ));
+        assert!(matches!(
+            by_name(NAMES[1], None, None),
+            Ok(PresetDamper::Spencer(d)) if d.current_limits() == spencer_1997().current_limits()
+        ));
+        assert!(matches!(
+            by_name(NAMES[2], None, None),
+            Ok(PresetDamper::Tanh(_))
+        ));
+    }
+
+    #[test]
+    fn options_reach_the_model() {
+        let Ok(PresetDamper::Bidirectional(d)) = by_name(NAMES[0], Some(2e-3), None) else {
+            panic!("not the bidirectional damper");
+        };
+        assert_eq!(
+            d.params().hysteresis,
+            Hysteresis::Dahl {
+                pre_yield_stroke_m: 2e-3
+            }
+        );
+        let Ok(PresetDamper::Spencer(d)) = by_name(NAMES[1], None, Some(2.0)) else {
+            panic!("not the Spencer model");
+        };
+        assert_eq!(
+            d.params().c0a_nspm,
+            2.0 * SpencerParams::spencer_1997().c0a_nspm
+        );
+    }
+
+    #[test]
+    fn errors_name_the_preset_or_option() {
+        let msg = |r: Result<PresetDamper, PresetError>| r.unwrap_err().to_string();
+        assert_eq!(
+            msg(by_name("hmmwv_bidirectional", None, None)),
+            "unknown MR damper preset \"hmmwv_bidirectional\" (known: hmmwv-bidirectional, \
+             spencer-1997, rd-8040-1-tanh)"
+        );
+        assert_eq!(
+            msg(by_name(NAMES[1], None, Some(0.0))),
+            "force_scale must be finite and > 0, got 0"
+        );
+        assert!(matches!(
+            by_name(NAMES[0], Some(-1.0), None),
+            Err(PresetError::Damper(_))
+        ));
+        assert_eq!(
+            msg(by_name(NAMES[2], Some(1e-3), None)),
+            "pre_yield_stroke_m applies to the hmmwv-bidirectional preset only"
+        );
+        assert_eq!(
+            msg(by_name(NAMES[2], None, Some(-1.0))),
+            "force_scale applies to the spencer-1997 preset only"
+        );
+    }
 }

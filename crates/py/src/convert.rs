@@ -269,6 +269,11 @@ pub(crate) fn from_python(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<serde_
     serde_json::from_str(&text).map_err(|e| type_error(format!("{name}: {e}")))
 }
 
+/// Preset names as Python spells them: `_` for the library's `-`.
+pub(crate) fn py_names(names: &[&str]) -> Vec<String> {
+    names.iter().map(|n| n.replace('-', "_")).collect()
+}
+
 /// An option string in canonical form: lower case, `_` and spaces as `-`.
 pub(crate) fn option(s: &str) -> String {
     s.trim().to_lowercase().replace(['_', ' '], "-")

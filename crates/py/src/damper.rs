@@ -7,14 +7,11 @@
 //! with Dahl hysteresis, the rest state for Spencer's Bouc–Wen model (use
 //! ``characterize`` for its loops).
 
-use crate::convert::{self, shaped};
+use crate::convert::{self, py_names, shaped};
 use crate::errors::{Kind, damper_err, error};
-use crate::vehicle::DAMPER_PRESETS;
 use mr_damper::characterize::{CycleResult, SineTest, force_ratios, run_sine};
-use mr_damper::{
-    BidirectionalPmDamper, DamperModel, Hysteresis, InverseModel, SpencerBoucWen, TanhDamper,
-    presets,
-};
+use mr_damper::presets::{self, PresetDamper as Model};
+use mr_damper::{DamperModel, Hysteresis, InverseModel, PresetError};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
@@ -28,11 +25,22 @@ fn derr(message: String) -> PyErr {
     error(Kind::Damper, message)
 }
 
-#[derive(Debug, Clone)]
-enum Model {
-    Pm(BidirectionalPmDamper),
-    Spencer(SpencerBoucWen),
-    Tanh(TanhDamper),
+/// A preset lookup error, the presets named as Python spells them.
+fn preset_err(e: PresetError, preset: &str) -> PyErr {
+    match e {
+        PresetError::Unknown { .. } => derr(format!(
+            "unknown MR damper preset {preset:?} (known: {})",
+            py_names(&presets::NAMES).join(", ")
+        )),
+        PresetError::NotApplicable {
+            option,
+            preset: applies_to,
+        } => derr(format!(
+            "{option} applies to the {} preset only",
+            applies_to.replace('-', "_")
+        )),
+        e => derr(e.to_string()),
+    }
 }
 
 /// Calls `$body` with `$m` bound to the concrete model and `$state` to a function from the
@@ -40,7 +48,7 @@ enum Model {
 macro_rules! with_model {
     ($self:expr, |$m:ident, $state:ident| $body:expr) => {
         match &$self.model {
-            Model::Pm($m) => {
+            Model::Bidirectional($m) => {
                 let $state = |v: f64| $m.sliding_state(v);
                 $body
             }
@@ -113,46 +121,15 @@ impl PyMrDamper {
         pre_yield_stroke_m: Option<f64>,
         force_scale: Option<f64>,
     ) -> PyResult<Self> {
-        let model = match preset {
-            "hmmwv_bidirectional" => {
-                let d = presets::hmmwv_bidirectional();
-                Model::Pm(match pre_yield_stroke_m {
-                    Some(x) => d
-                        .with_hysteresis(Hysteresis::Dahl {
-                            pre_yield_stroke_m: x,
-                        })
-                        .map_err(damper_err)?,
-                    None => d,
-                })
-            }
-            "spencer_1997" => Model::Spencer(match force_scale {
-                Some(s) => {
-                    if !(s.is_finite() && s > 0.0) {
-                        return Err(derr(format!("force_scale must be finite and > 0, got {s}")));
-                    }
-                    SpencerBoucWen::new(mr_damper::SpencerParams::spencer_1997().scaled_forces(s))
-                        .map_err(damper_err)?
-                }
-                None => presets::spencer_1997(),
-            }),
-            "rd_8040_1_tanh" => Model::Tanh(presets::rd_8040_1_tanh()),
-            other => {
-                return Err(derr(format!(
-                    "unknown MR damper preset {other:?} (known: {})",
-                    DAMPER_PRESETS.join(", ")
-                )));
-            }
-        };
-        if pre_yield_stroke_m.is_some() && !matches!(model, Model::Pm(_)) {
-            return Err(derr(
-                "pre_yield_stroke_m applies to the hmmwv_bidirectional preset only".into(),
-            ));
-        }
-        if force_scale.is_some() && !matches!(model, Model::Spencer(_)) {
-            return Err(derr(
-                "force_scale applies to the spencer_1997 preset only".into(),
-            ));
-        }
+        // Python spells the presets with `_` for the library's `-`, and only so.
+        let model = presets::NAMES
+            .into_iter()
+            .find(|n| n.replace('-', "_") == preset)
+            .ok_or_else(|| PresetError::Unknown {
+                name: preset.to_owned(),
+            })
+            .and_then(|name| presets::by_name(name, pre_yield_stroke_m, force_scale))
+            .map_err(|e| preset_err(e, preset))?;
         Ok(Self {
             model,
             preset: preset.to_owned(),
@@ -241,7 +218,7 @@ impl PyMrDamper {
     #[getter]
     fn cancelling_current_a(&self) -> Option<f64> {
         match &self.model {
-            Model::Pm(d) => Some(d.cancelling_current_a()),
+            Model::Bidirectional(d) => Some(d.cancelling_current_a()),
             _ => None,
         }
     }
@@ -258,7 +235,7 @@ impl PyMrDamper {
         py: Python<'py>,
         current: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let Model::Pm(d) = &self.model else {
+        let Model::Bidirectional(d) = &self.model else {
             return Err(derr(format!(
                 "yield_force is defined for the hmmwv_bidirectional damper, not {}",
                 self.preset
@@ -274,7 +251,7 @@ impl PyMrDamper {
     fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         match &self.model {
-            Model::Pm(m) => {
+            Model::Bidirectional(m) => {
                 let p = m.params();
                 d.set_item("viscous_coefficient_nspm", p.viscous_coefficient_nspm)?;
                 d.set_item("yield_area_m2", p.yield_area_m2)?;
@@ -372,7 +349,7 @@ impl PyMrDamper {
         let model = &self.model;
         let r = py
             .detach(|| match model {
-                Model::Pm(m) => run_sine(m, &test),
+                Model::Bidirectional(m) => run_sine(m, &test),
                 Model::Spencer(m) => run_sine(m, &test),
                 Model::Tanh(m) => run_sine(m, &test),
             })

@@ -5,7 +5,7 @@
 //! of the step, t_{k+1} = (k+1)·dt; accelerations there include the direct effect of the
 //! held force.
 
-use crate::convert::{self, fill, rows, rows_to_py};
+use crate::convert::{self, fill, py_names, rows, rows_to_py};
 use crate::errors::{Kind, error, road_err, vehicle_err};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
@@ -44,25 +44,32 @@ fn rerr(message: String) -> PyErr {
     error(Kind::Road, message)
 }
 
-const QUARTER_PRESETS: [&str; 4] = [
-    "hmmwv_modified_front",
-    "hmmwv_modified_rear",
-    "astr_rig",
-    "mathworks",
-];
-const FULL_PRESETS: [&str; 3] = ["hmmwv_modified", "hmmwv_basic", "hmmwv_modified_report"];
-pub(crate) const DAMPER_PRESETS: [&str; 3] =
-    ["hmmwv_bidirectional", "spencer_1997", "rd_8040_1_tanh"];
-
 /// The names of every preset: a dict with lists under "quarter_car", "full_car" and
 /// "mr_damper" (the first of each list is the default).
 #[pyfunction]
 fn presets<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("quarter_car", PyList::new(py, QUARTER_PRESETS)?)?;
-    d.set_item("full_car", PyList::new(py, FULL_PRESETS)?)?;
-    d.set_item("mr_damper", PyList::new(py, DAMPER_PRESETS)?)?;
+    d.set_item(
+        "quarter_car",
+        PyList::new(py, py_names(&QuarterCarParams::PRESETS))?,
+    )?;
+    d.set_item(
+        "full_car",
+        PyList::new(py, py_names(&FullCarParams::PRESETS))?,
+    )?;
+    d.set_item(
+        "mr_damper",
+        PyList::new(py, py_names(&mr_damper::presets::NAMES))?,
+    )?;
     Ok(d)
+}
+
+/// The error for a preset name that `kind` (e.g. "quarter-car") does not have.
+fn unknown_preset(kind: &str, preset: &str, known: &[&str]) -> PyErr {
+    verr(format!(
+        "unknown {kind} preset {preset:?} (known: {})",
+        py_names(known).join(", ")
+    ))
 }
 
 // ---------------------------------------------------------------------------------------
@@ -860,12 +867,8 @@ impl PyQuarterCar {
     ) -> PyResult<PyClassInitializer<Self>> {
         let base = match toml {
             Some(path) => QuarterCarParams::from_toml_file(&path).map_err(vehicle_err)?,
-            None => QuarterCarParams::preset(&preset.replace('_', "-")).ok_or_else(|| {
-                verr(format!(
-                    "unknown quarter-car preset {preset:?} (known: {})",
-                    QUARTER_PRESETS.join(", ")
-                ))
-            })?,
+            None => QuarterCarParams::preset(&preset.replace('_', "-"))
+                .ok_or_else(|| unknown_preset("quarter-car", preset, &QuarterCarParams::PRESETS))?,
         };
         let params = params_with(base, overrides)?;
         let plant = QuarterCar::new(&params, integrator_of(control_period_s, substeps)?)
@@ -917,12 +920,8 @@ impl PyFullCar {
     ) -> PyResult<PyClassInitializer<Self>> {
         let base = match toml {
             Some(path) => FullCarParams::from_toml_file(&path).map_err(vehicle_err)?,
-            None => FullCarParams::preset(&preset.replace('_', "-")).ok_or_else(|| {
-                verr(format!(
-                    "unknown full-car preset {preset:?} (known: {})",
-                    FULL_PRESETS.join(", ")
-                ))
-            })?,
+            None => FullCarParams::preset(&preset.replace('_', "-"))
+                .ok_or_else(|| unknown_preset("full-car", preset, &FullCarParams::PRESETS))?,
         };
         let params = params_with(base, overrides)?;
         params.validate().map_err(vehicle_err)?;
