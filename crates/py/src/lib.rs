@@ -9,7 +9,9 @@
 //! | `convert.rs` | argument conversion (numpy arrays, weights, names) shared by all |
 //! | `ident.rs` | `identify`, `ArxModel`, `FitReport` (over `gpc-core`) |
 //! | `control.rs` | `Gpc`, `BilinearGpc`, `ConstrainedGpc` (over `gpc-core::control`) |
-//! | `vehicle.rs` | `QuarterCar`, `FullCar`, `Road`, `presets` (over `vehicle-dyn`) |
+//! | `vehicle.rs` | `QuarterCar`, `FullCar`, `presets` (over `vehicle-dyn`) |
+//! | `plant.rs` | `Plant`, their base class (over `sim::open_loop`) |
+//! | `road.rs` | `Road` (over `vehicle-dyn`'s road profiles) |
 //! | `damper.rs` | `MrDamper` (over `mr-damper`) |
 //!
 //! `ridectl.sweep` (closed-loop speed sweeps over `crates/sim`) is in `sweep.rs`.
@@ -25,6 +27,8 @@ mod convert;
 mod damper;
 mod errors;
 mod ident;
+mod plant;
+mod road;
 mod sweep;
 mod vehicle;
 
