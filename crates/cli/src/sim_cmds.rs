@@ -8,10 +8,11 @@ use crate::args::{
 use crate::error::CliError;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use sim::config::{ControllerKind, Experiment};
+use sim::merge::MergeError;
 use sim::sweep::{Shard, SweepOptions};
 use sim::{Setup, SimError};
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 fn load(config: Option<&Path>) -> Result<Experiment, CliError> {
     Ok(match config {
@@ -335,54 +336,33 @@ pub fn run(a: &RunArgs, w: &mut dyn Write) -> Result<(), CliError> {
 
 /// `ridectl merge`.
 pub fn merge(a: &MergeArgs, w: &mut dyn Write) -> Result<(), CliError> {
-    let first = a.dirs.first().ok_or_else(|| {
-        CliError::InvalidOption("merge: give at least one shard directory".into())
-    })?;
-    let summary = first.join("summary.json");
-    let text = std::fs::read_to_string(&summary).map_err(|source| CliError::ReadInput {
-        path: summary.display().to_string(),
-        source,
-    })?;
-    let v: serde_json::Value = serde_json::from_str(&text)
-        .map_err(|err| CliError::InvalidOption(format!("{}: {err}", summary.display())))?;
-    let toml_text = v["experiment"].as_str().unwrap_or("");
-    let base = v["experiment_dir"]
-        .as_str()
-        .map_or_else(|| PathBuf::from("."), PathBuf::from);
-    let e = Experiment::from_toml_str(toml_text, &summary.display().to_string(), &base)
-        .map_err(SimError::from)?;
-    let setup = Setup::new(e)?;
-    let controllers = setup.experiment.controllers();
-    let mut results = Vec::new();
-    for g in sim::sweep::plan(&setup) {
-        let logged = sim::sweep::is_logged(&setup, g.speed_kmh);
-        let found = a
-            .dirs
-            .iter()
-            .find_map(|d| sim::sweep::read_point(d, &g, &controllers));
-        let r = match (found, logged) {
-            // Logged groups are re-run for their time histories (deterministic, so equal).
-            (_, true) => sim::sweep::run_group(&setup, &g, true)?,
-            (Some(r), false) => r,
-            (None, false) => {
-                return Err(CliError::InvalidOption(format!(
-                    "merge: no shard holds {} (points/{}.json); run the missing shard first",
-                    sim::report::group_label(&g.road, g.speed_kmh),
-                    g.stem()
-                )));
-            }
-        };
-        results.push(r);
-    }
-    sim::report::write_all(&setup, &results, &a.out)?;
+    let groups = sim::merge::merge(&a.dirs, &a.out).map_err(merge_error)?;
     writeln!(
         w,
         "merged {} groups from {} directories into {}",
-        results.len(),
+        groups,
         a.dirs.len(),
         a.out.display()
     )
     .map_err(CliError::Print)
+}
+
+/// A merge failure as a CLI error: an unreadable or invalid summary, no directory and a
+/// missing shard are the user's (exit code 2); the rest keeps its sim error.
+fn merge_error(e: MergeError) -> CliError {
+    match e {
+        MergeError::Read { path, source } => CliError::ReadInput {
+            path: path.display().to_string(),
+            source,
+        },
+        MergeError::Summary { path, source } => {
+            CliError::InvalidOption(format!("{}: {source}", path.display()))
+        }
+        MergeError::Sim(e) => CliError::Sim(e),
+        e @ (MergeError::NoDirectories | MergeError::Missing { .. }) => {
+            CliError::InvalidOption(format!("merge: {e}"))
+        }
+    }
 }
 
 /// `ridectl roads ...`.

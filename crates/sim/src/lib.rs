@@ -24,6 +24,7 @@ pub mod law;
 pub mod laws;
 pub mod matching;
 pub mod mcap_log;
+pub mod merge;
 pub mod metrics;
 pub mod mr_element;
 pub mod open_loop;
