@@ -129,11 +129,21 @@ fn execute(
     .map_err(CliError::Print)
 }
 
+/// The identification fits, the run table and the derived speeds, as `ridectl sweep`
+/// prints them.
 fn print_table(
     setup: &Setup,
     rows: &[sim::summary::SummaryRow],
     w: &mut dyn Write,
 ) -> std::io::Result<()> {
+    print_fits(setup, w)?;
+    print_runs(rows, w)?;
+    print_matches(setup, rows, w)?;
+    print_limits(setup, rows, w)
+}
+
+/// One line per identified model, with its held-out fit.
+fn print_fits(setup: &Setup, w: &mut dyn Write) -> std::io::Result<()> {
     for f in &setup.fits {
         writeln!(
             w,
@@ -171,6 +181,11 @@ fn print_table(
             )?;
         }
     }
+    Ok(())
+}
+
+/// The table of runs (one line per road, speed and controller) and its legend.
+fn print_runs(rows: &[sim::summary::SummaryRow], w: &mut dyn Write) -> std::io::Result<()> {
     writeln!(
         w,
         "\n{:<10} {:>6} {:<17} {:>10} {:>7} {:>10} {:>10} {:>10} {:>8} {:>8} {:>7}",
@@ -220,6 +235,15 @@ fn print_table(
             "*: the run touched a bump or rebound stop (stop_contact_fraction > 0 in summary.csv)"
         )?;
     }
+    Ok(())
+}
+
+/// The response-matched runs, if any.
+fn print_matches(
+    setup: &Setup,
+    rows: &[sim::summary::SummaryRow],
+    w: &mut dyn Write,
+) -> std::io::Result<()> {
     let matched: Vec<_> = rows
         .iter()
         .filter_map(|r| r.response_match.map(|m| (r, m)))
@@ -250,6 +274,15 @@ response match (R1 chosen so that J_y matches {} within {:.1} %):",
             )?;
         }
     }
+    Ok(())
+}
+
+/// The ride-limited and obstacle-limited speeds, if the sweep gives any.
+fn print_limits(
+    setup: &Setup,
+    rows: &[sim::summary::SummaryRow],
+    w: &mut dyn Write,
+) -> std::io::Result<()> {
     let fmt = |v: Option<f64>, status: &str| {
         v.map_or_else(|| status.to_owned(), |v| format!("{v:.1} km/h"))
     };
