@@ -522,35 +522,40 @@ fn strings(v: &[&str]) -> Vec<String> {
     v.iter().map(|&s| s.to_owned()).collect()
 }
 
-fn corpus() -> Vec<Case> {
-    // Default column arguments, used unless a case gives its own.
-    let std_args = |file: &str| {
-        strings(&[
-            "--data",
-            file,
-            "--outputs",
-            OUTPUTS,
-            "--inputs",
-            "force_N",
-            "--disturbances",
-            "road_m",
-        ])
-    };
-    let case = |name: &'static str, file: Option<Vec<u8>>, extra: &[&str], expect: &[&str]| {
-        let fname = format!("{name}.csv");
-        let mut args = strings(&["identify"]);
-        args.extend(std_args(&fname));
-        args.extend(strings(extra));
-        let mut expect = strings(expect);
-        expect.push(fname);
-        Case {
-            name,
-            file,
-            args,
-            expect,
-        }
-    };
-    let custom = |name: &'static str, file: Option<Vec<u8>>, args: &[&str], expect: &[&str]| Case {
+/// Default column arguments, used unless a case gives its own.
+fn std_args(file: &str) -> Vec<String> {
+    strings(&[
+        "--data",
+        file,
+        "--outputs",
+        OUTPUTS,
+        "--inputs",
+        "force_N",
+        "--disturbances",
+        "road_m",
+    ])
+}
+
+/// A case on `{name}.csv` with the default columns and `extra` arguments; the message
+/// must also name the file.
+fn case(name: &'static str, file: Option<Vec<u8>>, extra: &[&str], expect: &[&str]) -> Case {
+    let fname = format!("{name}.csv");
+    let mut args = strings(&["identify"]);
+    args.extend(std_args(&fname));
+    args.extend(strings(extra));
+    let mut expect = strings(expect);
+    expect.push(fname);
+    Case {
+        name,
+        file,
+        args,
+        expect,
+    }
+}
+
+/// A case with its own arguments, `{file}` standing for `{name}.csv`.
+fn custom(name: &'static str, file: Option<Vec<u8>>, args: &[&str], expect: &[&str]) -> Case {
+    Case {
         name,
         file,
         args: args
@@ -558,10 +563,11 @@ fn corpus() -> Vec<Case> {
             .map(|a| a.replace("{file}", &format!("{name}.csv")))
             .collect(),
         expect: strings(expect),
-    };
-    let header_dup = sample_text()
-        .replacen("unsprung_vel_mps", "body_accel_mps2", 1)
-        .into_bytes();
+    }
+}
+
+/// The file itself: missing, empty, a header without data.
+fn file_cases() -> Vec<Case> {
     vec![
         case("missing", None, &[], &["cannot read"]),
         case("empty", Some(Vec::new()), &[], &["empty"]),
@@ -573,6 +579,12 @@ fn corpus() -> Vec<Case> {
             &[],
             &["no data rows"],
         ),
+    ]
+}
+
+/// Columns named by an option that the header lacks.
+fn column_cases() -> Vec<Case> {
+    vec![
         case(
             "unknown_output",
             Some(head(401)),
@@ -597,6 +609,12 @@ fn corpus() -> Vec<Case> {
             &["--segment-column", "run"],
             &["\"run\"", "--segment-column"],
         ),
+    ]
+}
+
+/// Cells that are not finite numbers, each located by file, line and field.
+fn cell_cases() -> Vec<Case> {
+    vec![
         case(
             "non_numeric",
             Some(with_cell(3, 4, "abc")),
@@ -655,6 +673,15 @@ fn corpus() -> Vec<Case> {
             &[],
             &["empty_cell.csv:102:2:", "empty cell", "force_N"],
         ),
+    ]
+}
+
+/// Ragged rows, too few rows, bytes that are not UTF-8, a header naming a column twice.
+fn shape_cases() -> Vec<Case> {
+    let header_dup = sample_text()
+        .replacen("unsprung_vel_mps", "body_accel_mps2", 1)
+        .into_bytes();
+    vec![
         case(
             "ragged_short",
             Some(with_line(12, b"0.10,1.0,0.0,0.0")),
@@ -701,6 +728,12 @@ fn corpus() -> Vec<Case> {
                 "more than once",
             ],
         ),
+    ]
+}
+
+/// Columns that are not persistently exciting.
+fn excitation_cases() -> Vec<Case> {
+    vec![
         case(
             "zero_force",
             Some(with_column(2, |_, _| "0".to_owned())),
@@ -713,6 +746,12 @@ fn corpus() -> Vec<Case> {
             &["--no-direct-feedthrough"],
             &["not persistently exciting", "road_m"],
         ),
+    ]
+}
+
+/// Column selections that contradict themselves, and a directory as the data.
+fn selection_cases() -> Vec<Case> {
+    vec![
         custom(
             "two_roles",
             Some(head(401)),
@@ -777,6 +816,12 @@ fn corpus() -> Vec<Case> {
             ],
             &["cannot read ."],
         ),
+    ]
+}
+
+/// Option values the identification rejects.
+fn option_cases() -> Vec<Case> {
+    vec![
         custom(
             "order_zero",
             None,
@@ -802,6 +847,22 @@ fn corpus() -> Vec<Case> {
             &["--method", "svd"],
         ),
     ]
+}
+
+/// Every bad-input case, in order.
+fn corpus() -> Vec<Case> {
+    [
+        file_cases(),
+        column_cases(),
+        cell_cases(),
+        shape_cases(),
+        excitation_cases(),
+        selection_cases(),
+        option_cases(),
+    ]
+    .into_iter()
+    .flatten()
+    .collect()
 }
 
 #[test]
