@@ -64,7 +64,7 @@ fn bench_linear(c: &mut Criterion) {
     });
 }
 
-/// Constrained GPC: inactive and active force limits and output bounds.
+/// Constrained GPC: inactive and active force limits.
 fn bench_constrained(c: &mut Criterion) {
     let model = report_model(false);
     let gains = GpcGains::new(&model, &GpcSettings::default()).unwrap();
@@ -94,6 +94,32 @@ fn bench_constrained(c: &mut Criterion) {
         })
         .skip(20)
         .fold(0.0f64, f64::max);
+    let mut tight =
+        ConstrainedGpc::new(gains, ConstraintSettings::symmetric(4, 0.2 * typical)).unwrap();
+    let mut solved = 0usize;
+    c.bench_function("control/step_constrained_qp", |b| {
+        b.iter(|| {
+            k = (k + 1) % 1024;
+            let u = tight.step(&sig.y[k], &sig.d[k], &preview, &[]).unwrap()[0];
+            if matches!(tight.status(), ConstrainedStatus::Solved { .. }) {
+                solved += 1;
+            }
+            black_box(u)
+        });
+    });
+    eprintln!(
+        "constrained QP bench: {solved} steps solved the QP (limit {:.3e})",
+        0.2 * typical
+    );
+}
+
+/// Constrained GPC with output bounds: loose (the unconstrained path) and tight (the QP
+/// with its slacks).
+fn bench_output_bounds(c: &mut Criterion) {
+    let model = report_model(false);
+    let sig = signals();
+    let preview = vec![0.003; 32];
+    let mut k = 0;
     // Output bounds (as the ride preset bounds the travels): every output of the report
     // size model bounded over the horizon, softened; loose bounds take the unconstrained
     // path, tight ones need the QP with its slacks.
@@ -198,24 +224,6 @@ fn bench_constrained(c: &mut Criterion) {
             );
         }
     }
-
-    let mut tight =
-        ConstrainedGpc::new(gains, ConstraintSettings::symmetric(4, 0.2 * typical)).unwrap();
-    let mut solved = 0usize;
-    c.bench_function("control/step_constrained_qp", |b| {
-        b.iter(|| {
-            k = (k + 1) % 1024;
-            let u = tight.step(&sig.y[k], &sig.d[k], &preview, &[]).unwrap()[0];
-            if matches!(tight.status(), ConstrainedStatus::Solved { .. }) {
-                solved += 1;
-            }
-            black_box(u)
-        });
-    });
-    eprintln!(
-        "constrained QP bench: {solved} steps solved the QP (limit {:.3e})",
-        0.2 * typical
-    );
 }
 
 /// bGPC in coil currents: one Gauss–Newton step in closed loop.
@@ -359,6 +367,7 @@ criterion_group!(
     benches,
     bench_linear,
     bench_constrained,
+    bench_output_bounds,
     bench_bilinear,
     bench_coefficient
 );

@@ -50,6 +50,7 @@ pub use coil::{CoilCommand, CoilDriver, CoilParams};
 pub use error::DamperError;
 pub use fluid::{FluidCurve, MU_0};
 pub use inverse::{ForceInterval, InverseModel};
+pub use presets::PresetError;
 pub use tanh::{TanhDamper, TanhParams};
 
 /// tanh(x) without libm's `tanh` (which costs ≈ 15–20 ns on glibc): an odd Taylor polynomial

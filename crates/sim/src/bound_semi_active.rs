@@ -604,14 +604,59 @@ impl<'a> Scp<'a> {
 
     /// Plans the period starting at plant time `t` from state `x0`; writes the first move
     /// into `out`.
+    /// The pass's box QP in α (the travel rows screened in when the box optimum breaks
+    /// them); `self.alpha` takes the solution, or its clipped previous value on failure.
+    fn solve_alpha(
+        &mut self,
+        hess: &mut DMatrix<f64>,
+        q: &[f64],
+        theta: &DMatrix<f64>,
+        s0: &[f64],
+    ) {
+        let sm = self.sm;
+        let s = &sm.settings;
+        let nv = q.len();
+        let nt = s0.len();
+        let scale = (0..nv).map(|i| hess[(i, i)]).fold(0.0f64, f64::max);
+        let reg = 1e-10 * scale + 1e-12;
+        for i in 0..nv {
+            hess[(i, i)] += reg;
+        }
+        let qmax = q.iter().fold(0.0f64, |a, &b| a.max(b.abs()));
+        let tol = 1e-9 * (scale + qmax) + 1e-12;
+        let mut alpha = self.alpha.clone();
+        let solved_box = box_qp(hess, q, &mut alpha, tol).is_some();
+        let travel_ok = |a: &[f64]| {
+            (0..nt).all(|r| {
+                let st = s0[r] + (0..nv).map(|v| theta[(r, v)] * a[v]).sum::<f64>();
+                st.abs() <= s.mpc.travel_limit_m + 1e-9
+            })
+        };
+        if solved_box && travel_ok(&alpha) {
+            self.stats.box_solves += 1;
+            self.alpha.copy_from_slice(&alpha);
+        } else if let Some(a) = screened_qp(sm, hess, q, theta, s0, &alpha) {
+            self.stats.clarabel_solves += 1;
+            self.alpha.copy_from_slice(&a);
+        } else {
+            self.stats.failures += 1;
+            if solved_box {
+                self.alpha.copy_from_slice(&alpha);
+            } else {
+                for a in &mut self.alpha {
+                    *a = a.clamp(-1.0, 1.0);
+                }
+            }
+        }
+    }
+
     fn plan(&mut self, x0: &[f64], t: f64, dt: f64, road: &dyn WheelRoad, out: &mut [PlannedMove]) {
         let sm = self.sm;
         let s = &sm.settings;
         let m = &sm.model;
         let (nc, no, ne) = (m.n_corners, m.n_outputs, sm.ne);
         let h = s.mpc.horizon_steps;
-        let nb = sm.lengths.len();
-        let nv = nb * nc;
+        let _nb = sm.lengths.len();
         let nr = 2 * nc;
         for j in 0..h {
             let (z, v) = self.r_mid[j * nr..(j + 1) * nr].split_at_mut(nc);
@@ -669,37 +714,7 @@ impl<'a> Scp<'a> {
             }
             let (psi, theta) = self.sensitivities();
             let (mut hess, q) = self.quadratic_cost(&psi, &e0);
-            let scale = (0..nv).map(|i| hess[(i, i)]).fold(0.0f64, f64::max);
-            let reg = 1e-10 * scale + 1e-12;
-            for i in 0..nv {
-                hess[(i, i)] += reg;
-            }
-            let qmax = q.iter().fold(0.0f64, |a, &b| a.max(b.abs()));
-            let tol = 1e-9 * (scale + qmax) + 1e-12;
-            let mut alpha = self.alpha.clone();
-            let solved_box = box_qp(&hess, &q, &mut alpha, tol).is_some();
-            let travel_ok = |a: &[f64]| {
-                (0..nt).all(|r| {
-                    let st = s0[r] + (0..nv).map(|v| theta[(r, v)] * a[v]).sum::<f64>();
-                    st.abs() <= s.mpc.travel_limit_m + 1e-9
-                })
-            };
-            if solved_box && travel_ok(&alpha) {
-                self.stats.box_solves += 1;
-                self.alpha.copy_from_slice(&alpha);
-            } else if let Some(a) = screened_qp(sm, &hess, &q, &theta, &s0, &alpha) {
-                self.stats.clarabel_solves += 1;
-                self.alpha.copy_from_slice(&a);
-            } else {
-                self.stats.failures += 1;
-                if solved_box {
-                    self.alpha.copy_from_slice(&alpha);
-                } else {
-                    for a in &mut self.alpha {
-                        *a = a.clamp(-1.0, 1.0);
-                    }
-                }
-            }
+            self.solve_alpha(&mut hess, &q, &theta, &s0);
             // Forces of this pass and the velocities they give.
             for j in 0..h {
                 let b = sm.block_of[j];

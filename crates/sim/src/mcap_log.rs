@@ -35,13 +35,15 @@ fn num(desc: &str) -> Value {
 }
 
 /// The `/metrics` message's properties: every column of the metrics table
-/// ([`crate::columns`]) with its unit, then the JSON-only `extra` ones.
+/// ([`crate::summary::columns`]) with its unit, then the JSON-only `extra` ones.
 fn metrics_properties(extra: Value) -> Value {
     let mut p = serde_json::Map::new();
-    for c in &crate::columns::COLUMNS {
+    for c in &crate::summary::columns::COLUMNS {
         let v = match c.kind {
-            crate::columns::Kind::Text => json!({"type": "string", "description": c.description}),
-            crate::columns::Kind::Optional => {
+            crate::summary::columns::Kind::Text => {
+                json!({"type": "string", "description": c.description})
+            }
+            crate::summary::columns::Kind::Optional => {
                 json!({"type": ["number", "null"], "description": c.described()})
             }
             _ => num(&c.described()),

@@ -35,11 +35,12 @@ pub mod linear;
 pub mod params;
 pub mod plant;
 pub mod quantity;
+pub mod quantity_names;
 pub mod quarter_car;
 pub mod road;
 pub mod sensors;
 
-pub use error::{ParamError, RoadError, SensorError, StepError};
+pub use error::{ParamError, RoadError, SensorError, SensorSpecError, StepError, UnknownQuantity};
 pub use force_element::{ELEMENT_STATES, ElementState, ForceElement};
 pub use full_car::FullCar;
 pub use integrate::Integrator;
@@ -47,6 +48,7 @@ pub use linear::{LinearModel, Mode};
 pub use params::{CornerParams, FullCarParams, QuarterCarParams, SuspensionParams, TireParams};
 pub use plant::Plant;
 pub use quantity::{Corner, Quantity, QuantitySource};
+pub use quantity_names::QUANTITY_NAMES;
 pub use quarter_car::QuarterCar;
 pub use sensors::{SensorChannel, SensorModel};
 

@@ -330,6 +330,17 @@ fn pieces(prep: &Prepared, p: usize) -> Vec<Piece> {
     out
 }
 
+/// θ (`n × m` column-major in the Gram path's order) back in the order of `V`.
+fn in_v_order(layout: &Layout, theta: &[f64], n: usize, m: usize) -> Mat<f64> {
+    let mut theta_v = Mat::<f64>::zeros(n, m);
+    for (i, &j) in layout.gram_order.iter().enumerate() {
+        for a in 0..m {
+            theta_v[(j, a)] = theta[i + a * n];
+        }
+    }
+    theta_v
+}
+
 /// One piece's samples in the interleaved buffer.
 fn piece_view<'a>(prep: &'a Prepared, piece: &Piece, nc: usize) -> &'a [f64] {
     &prep.z[piece.start * nc..(piece.start + piece.len) * nc]
@@ -545,14 +556,7 @@ fn gram_path(spec: &ArxSpec, layout: &Layout, prep: &Prepared) -> Option<Solutio
         }
     }
     input.give();
-    // Back in the order of V.
-    let mut theta_v = Mat::<f64>::zeros(n, m);
-    for (i, &j) in layout.gram_order.iter().enumerate() {
-        for a in 0..m {
-            theta_v[(j, a)] = theta[i + a * n];
-        }
-    }
-    let theta = theta_v;
+    let theta = in_v_order(layout, theta, n, m);
     scratch::give(arena);
     let reg_mean: Vec<f64> = layout.regressors.iter().map(|&e| mean(e)).collect();
     let tgt_mean: Vec<f64> = layout.targets.iter().map(|&e| mean(e)).collect();

@@ -34,7 +34,7 @@ impl Metric {
         Metric::PowerEffectiveness,
     ];
 
-    /// Its column of the metrics table ([`crate::columns`]), where its values are read.
+    /// Its column of the metrics table ([`crate::summary::columns`]), where its values are read.
     #[must_use]
     pub fn column(self) -> &'static str {
         match self {
@@ -49,7 +49,7 @@ impl Metric {
     /// Its value in a summary row (NaN where absent: the open loop's effectiveness).
     #[must_use]
     pub fn value(self, row: &crate::summary::SummaryRow) -> f64 {
-        crate::columns::number(row, self.column())
+        crate::summary::columns::number(row, self.column())
     }
 
     /// Short name, used in titles.

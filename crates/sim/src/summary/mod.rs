@@ -1,7 +1,9 @@
 //! Summary rows: one per road × speed × controller with every metric, written as CSV and
 //! JSON and read back (for `--resume` and `ridectl merge`).
 
-use crate::columns::COLUMNS;
+use columns::COLUMNS;
+pub mod columns;
+
 use crate::error::SimError;
 use crate::metrics::{CornerContact, RunMetrics, normalised};
 use serde::{Deserialize, Serialize};
@@ -92,8 +94,8 @@ pub struct SummaryRow {
     pub response_match: Option<crate::matching::ResponseMatch>,
 }
 
-/// Column order of `summary.csv` (the table in [`crate::columns`]).
-pub use crate::columns::CSV_COLUMNS;
+/// Column order of `summary.csv` (the table in [`crate::summary::columns`]).
+pub use columns::CSV_COLUMNS;
 
 impl SummaryRow {
     /// A row from a run's metrics and the open loop's at the same road and speed.

@@ -10,7 +10,7 @@
 //! eqs 27–32, ISO 2631-1 and the absorbed power, `docs/design.md` §13) and normalised
 //! by the open loop in [`SummaryRow::new`].
 
-use crate::summary::SummaryRow;
+use super::SummaryRow;
 
 /// What a column holds, and so how its cell is written and parsed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
