@@ -135,7 +135,7 @@ pub struct BoundArgs {
     #[arg(long, requires = "semi_active")]
     pub undamped_model: bool,
     /// Worker threads (0 = one per core). Results do not depend on it.
-    #[arg(long, short = 'j', default_value_t = 0)]
+    #[arg(long, short = 'j', default_value_t = 0, value_parser = threads)]
     pub threads: usize,
 }
 
@@ -149,7 +149,7 @@ pub struct ReproduceArgs {
     #[arg(long)]
     pub quick: bool,
     /// Worker threads (0 = one per core).
-    #[arg(long, short = 'j', default_value_t = 0)]
+    #[arg(long, short = 'j', default_value_t = 0, value_parser = threads)]
     pub threads: usize,
 }
 
@@ -175,7 +175,7 @@ pub struct SweepArgs {
     #[arg(long, value_delimiter = ',', value_name = "KMH")]
     pub log_speeds: Option<Vec<f64>>,
     /// Worker threads (0 = one per core). Results do not depend on it.
-    #[arg(long, short = 'j', default_value_t = 0)]
+    #[arg(long, short = 'j', default_value_t = 0, value_parser = threads)]
     pub threads: usize,
     /// Run only shard K of N of the grid (for cluster array jobs); merge with `ridectl merge`.
     #[arg(long, value_name = "K/N")]
@@ -416,6 +416,20 @@ fn parse_ridge(text: &str) -> Result<f64, String> {
             "the ridge weight must be finite and ≥ 0, got {text}"
         ))
     }
+}
+
+/// `-j N`: a thread count, clamped with a warning to [`sim::sweep::max_threads`] (more
+/// threads than that only add memory and contention; results do not depend on it).
+fn threads(text: &str) -> Result<usize, String> {
+    let n: usize = text
+        .parse()
+        .map_err(|_| format!("`{text}` is not a whole number of threads"))?;
+    let max = sim::sweep::max_threads();
+    if n > max {
+        eprintln!("warning: -j {n} is more than {max} (4 per core); using {max}");
+        return Ok(max);
+    }
+    Ok(n)
 }
 
 #[cfg(test)]

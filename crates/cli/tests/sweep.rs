@@ -192,6 +192,30 @@ fn short_sweep_makes_physical_sense_and_writes_every_output() {
     }
 }
 
+/// `-j 100000` is clamped to 4 threads per core with a warning (it was accepted as is), and
+/// the sweep still runs; a non-number is refused by the parser (exit 2).
+#[test]
+fn thread_counts_are_clamped_with_a_warning() {
+    let d = tempfile::tempdir().unwrap();
+    let exp = write_exp(d.path(), SHORT);
+    let e = exp.to_str().unwrap();
+    let o = ridectl(
+        &[
+            "sweep", "-c", e, "-o", "out", "-j", "100000", "-q", "--speeds", "50",
+        ],
+        d.path(),
+    );
+    ok(&o);
+    let err = String::from_utf8_lossy(&o.stderr);
+    let max = 4 * std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    assert!(
+        err.contains(&format!("warning: -j 100000 is more than {max}")),
+        "{err}"
+    );
+    let bad = ridectl(&["sweep", "-c", e, "-j", "many"], d.path());
+    assert_eq!(bad.status.code(), Some(2));
+}
+
 #[test]
 fn results_do_not_depend_on_threads_or_shards() {
     let d = tempfile::tempdir().unwrap();

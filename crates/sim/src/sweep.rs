@@ -118,6 +118,13 @@ pub fn is_logged(setup: &Setup, speed_kmh: f64) -> bool {
 
 pub use crate::trace::trace_metrics;
 
+/// The most worker threads a sweep takes: 4 per core (at least 4). More only add memory
+/// and contention; a request above it is clamped (the CLI warns).
+#[must_use]
+pub fn max_threads() -> usize {
+    4 * std::thread::available_parallelism().map_or(1, std::num::NonZero::get)
+}
+
 /// One finished run of a group: what its summary row needs, and its time history only
 /// when the group is logged (a long run's trace is megabytes).
 struct Done {
@@ -252,7 +259,7 @@ pub fn sweep(
     let done = AtomicUsize::new(0);
     let controllers = setup.experiment.controllers();
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(opts.threads)
+        .num_threads(opts.threads.min(max_threads()))
         .build()
         .map_err(|e| SimError::Output {
             path: PathBuf::from("<thread pool>"),
