@@ -165,14 +165,23 @@ impl TabulatedRoad {
         let ncol = names.len();
         let (mut x, mut l, mut r) = (Vec::new(), Vec::new(), Vec::new());
         // The csv crate's line counter skips blank lines; count from the byte offset instead.
-        // A record's byte offset can point at blank lines before it: skip those first.
+        // A record's byte offset can point at blank lines before it: skip those first. The
+        // count goes on from the previous record (offsets only grow), so the whole file is
+        // scanned once: counting from the start for every record made a 1 MB file take 6.5 s.
         let bytes = text.as_bytes();
+        let counted = std::cell::Cell::new((0usize, 0u64));
         let line_at = |byte: u64| {
             let mut b = (byte as usize).min(bytes.len());
             while b < bytes.len() && (bytes[b] == b'\n' || bytes[b] == b'\r') {
                 b += 1;
             }
-            bytes[..b].iter().filter(|&&c| c == b'\n').count() as u64 + 1
+            let (mut from, mut lines) = counted.get();
+            if b < from {
+                (from, lines) = (0, 0);
+            }
+            lines += bytes[from..b].iter().filter(|&&c| c == b'\n').count() as u64;
+            counted.set((b, lines));
+            lines + 1
         };
         for rec in rdr.records() {
             let rec = rec.map_err(|e| {
