@@ -224,6 +224,9 @@ impl CliError {
     #[must_use]
     pub fn exit_code(&self) -> u8 {
         match self {
+            Self::WriteOutput { source, .. } if source.kind() == io::ErrorKind::InvalidInput => {
+                EXIT_USER
+            }
             Self::WriteOutput { .. } | Self::Print(_) | Self::Internal(_) => EXIT_INTERNAL,
             Self::Sim(e) if !e.is_input_error() => EXIT_INTERNAL,
             _ => EXIT_USER,

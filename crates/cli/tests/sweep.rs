@@ -216,6 +216,31 @@ fn thread_counts_are_clamped_with_a_warning() {
     assert_eq!(bad.status.code(), Some(2));
 }
 
+/// An output file's path that is a directory is the user's input: exit 2 naming it (it
+/// was exit 1 with an internal-looking message).
+#[test]
+fn an_output_path_that_is_a_directory_exits_2() {
+    let d = tempfile::tempdir().unwrap();
+    let exp = write_exp(d.path(), SHORT);
+    std::fs::create_dir_all(d.path().join("out/summary.csv")).unwrap();
+    let o = ridectl(
+        &[
+            "sweep",
+            "-c",
+            exp.to_str().unwrap(),
+            "-o",
+            "out",
+            "-q",
+            "--speeds",
+            "50",
+        ],
+        d.path(),
+    );
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("summary.csv: is a directory"), "{err}");
+}
+
 #[test]
 fn results_do_not_depend_on_threads_or_shards() {
     let d = tempfile::tempdir().unwrap();

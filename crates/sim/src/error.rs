@@ -130,6 +130,15 @@ pub enum SimError {
         /// What went wrong.
         message: String,
     },
+    /// An output path that cannot be written as given (a directory, device node, FIFO or
+    /// socket where a file goes): the user's input, refused before writing.
+    #[error("{path}: {message}")]
+    OutputPath {
+        /// The path as given.
+        path: PathBuf,
+        /// Why it cannot be written.
+        message: String,
+    },
 }
 
 impl SimError {
@@ -137,6 +146,6 @@ impl SimError {
     /// running (exit code 1).
     #[must_use]
     pub fn is_input_error(&self) -> bool {
-        matches!(self, SimError::Config(_))
+        matches!(self, SimError::Config(_) | SimError::OutputPath { .. })
     }
 }

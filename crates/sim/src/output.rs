@@ -37,6 +37,12 @@ where
     });
     match (r, inner) {
         (_, Some(e)) => Err(e),
+        (Err(e), None) if e.kind() == std::io::ErrorKind::InvalidInput => {
+            Err(SimError::OutputPath {
+                path: path.to_owned(),
+                message: e.to_string(),
+            })
+        }
         (Err(e), None) => Err(SimError::Output {
             path: path.to_owned(),
             message: e.to_string(),
@@ -60,6 +66,21 @@ where
     F: FnOnce(&mut std::fs::File) -> std::io::Result<()>,
 {
     use std::io;
+    // Only a regular file (or nothing) is replaced: renaming over a directory fails late
+    // with an internal-looking error, and over a device node or FIFO it would replace it.
+    if let Ok(meta) = std::fs::metadata(path)
+        && !meta.is_file()
+    {
+        let what = if meta.is_dir() {
+            "a directory"
+        } else {
+            "not a regular file (a device node, FIFO or socket)"
+        };
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!("is {what}; give the path of a file to write"),
+        ));
+    }
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
@@ -110,6 +131,31 @@ fn publish_mode(f: &std::fs::File) -> std::io::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A directory or a device node where a file goes is refused as the user's input
+    /// (exit 2 in the CLI) and left as it was; it was an internal error, or replaced.
+    #[test]
+    fn paths_that_are_not_regular_files_are_refused() {
+        let d = tempfile::tempdir().unwrap();
+        let dir = d.path().join("summary.csv");
+        std::fs::create_dir(&dir).unwrap();
+        let mut targets = vec![dir.clone()];
+        if Path::new("/dev/null").exists() {
+            targets.push("/dev/null".into());
+        }
+        for p in targets {
+            let e = write_atomic(&p, b"x").unwrap_err();
+            assert!(matches!(e, SimError::OutputPath { .. }), "{p:?}: {e}");
+            assert!(e.is_input_error());
+            assert!(e.to_string().contains("give the path of a file"), "{e}");
+        }
+        assert!(dir.is_dir());
+        assert_eq!(
+            std::fs::read_dir(d.path()).unwrap().count(),
+            1,
+            "no temporary left"
+        );
+    }
 
     #[test]
     fn writes_whole_file_and_leaves_no_temporary() {
