@@ -974,9 +974,11 @@ fn an_unwritable_output_exits_1_and_leaves_no_file() {
     );
     assert!(files_in(dir.path()).is_empty());
 
+    // An output path that is a directory is the user's input (issue 21): exit 2, named.
     std::fs::create_dir(dir.path().join("model.json")).unwrap();
     let out = ridectl(&["identify", "--out", "model.json"], dir.path());
-    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("is a directory"), "{}", stderr(&out));
     assert_eq!(
         files_in(dir.path()),
         ["model.json"],
