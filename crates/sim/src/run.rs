@@ -96,8 +96,8 @@ struct ClosedLoop<'s> {
     /// Vehicle speed, m/s.
     speed: f64,
     semi_active: bool,
-    /// The law commands coil currents (A), not forces.
-    commands_current: bool,
+    /// What the law commands (decided once: forces, coil currents or nothing).
+    command: CommandKind,
     hd: usize,
     plant: crate::vehicle::AnyPlant,
     law: Box<dyn RuntimeLaw>,
@@ -142,7 +142,7 @@ impl<'s> ClosedLoop<'s> {
             .plant(semi_active)
             .map_err(|source| vehicle_error(e, source))?;
         let law = design.instantiate(spec.controller.name(), vehicle)?;
-        let commands_current = law.command() == CommandKind::Current;
+        let command = law.command();
         let hd = design.preview_steps();
         let inputs = WheelInputs::new(spec.road.clone(), speed, vehicle.wheelbase_m());
         let elements = if semi_active {
@@ -164,7 +164,7 @@ impl<'s> ClosedLoop<'s> {
             dt,
             speed,
             semi_active,
-            commands_current,
+            command,
             hd,
             plant,
             law,
@@ -260,7 +260,7 @@ impl<'s> ClosedLoop<'s> {
 
     /// The actuator: what is really applied, told to the law.
     fn actuate(&mut self, k: usize) -> Result<(), SimError> {
-        let passive = self.law.command() == CommandKind::None;
+        let passive = self.command == CommandKind::None;
         let p = self.plant.as_plant();
         if self.semi_active {
             if self.power_loss_step == Some(k) {
@@ -272,7 +272,7 @@ impl<'s> ClosedLoop<'s> {
                 if passive {
                     el.set_current(self.e.mr_damper.passive_current_a);
                     self.force[c] = 0.0;
-                } else if self.commands_current {
+                } else if self.command == CommandKind::Current {
                     el.set_current(self.wanted[c]);
                     self.force[c] = el.commanded_current_a();
                 } else {
@@ -314,7 +314,8 @@ impl<'s> ClosedLoop<'s> {
             time_s: t,
             source,
         })?;
-        if self.semi_active && !self.commands_current && self.law.command() != CommandKind::None {
+        // The realised force matters only to a law that commands forces.
+        if self.semi_active && self.command == CommandKind::Force {
             // The force the damper really gave over the period (the mean of its start and
             // end values, as the semi-active identification records it), for the law's
             // history: the aimed force is only what the inverse hoped for.
@@ -345,7 +346,7 @@ impl<'s> ClosedLoop<'s> {
         for c in 0..self.nc {
             // bGPC, the fixed currents and SH–ADD ask for a current; their wanted force is
             // not defined.
-            rec.wanted_n[c] = if self.commands_current {
+            rec.wanted_n[c] = if self.command == CommandKind::Current {
                 f64::NAN
             } else {
                 self.wanted[c]

@@ -142,34 +142,6 @@ pub struct StudyTime {
     pub rows: usize,
 }
 
-fn run(
-    e: Experiment,
-    threads: usize,
-    out: &Path,
-    profile: &mut Vec<StudyTime>,
-) -> Result<(Setup, Vec<SummaryRow>), SimError> {
-    let t0 = std::time::Instant::now();
-    let setup = Setup::new(e)?;
-    let t1 = std::time::Instant::now();
-    let opts = SweepOptions {
-        threads,
-        points_dir: Some(out.to_owned()),
-        ..Default::default()
-    };
-    let results = sweep(&setup, &opts, &|_, _| {})?;
-    let t2 = std::time::Instant::now();
-    write_all(&setup, &results, out)?;
-    let rows = crate::sweep::rows(&results);
-    profile.push(StudyTime {
-        study: out.to_string_lossy().into_owned(),
-        setup_s: (t1 - t0).as_secs_f64(),
-        runs_s: (t2 - t1).as_secs_f64(),
-        output_s: t2.elapsed().as_secs_f64(),
-        rows: rows.len(),
-    });
-    Ok((setup, rows))
-}
-
 fn base(name: &str, roads: &[&str], speeds: &[f64], controllers: &[ControllerKind]) -> Experiment {
     let mut e = Experiment::embedded_default();
     e.name = Some(name.to_owned());
@@ -247,7 +219,26 @@ impl Ctx<'_> {
     /// Runs one study's experiment into `dir` (a directory inside the report's) and times
     /// it.
     fn run(&mut self, e: Experiment, dir: &Path) -> Result<(Setup, Vec<SummaryRow>), SimError> {
-        run(e, self.threads, dir, &mut self.profile)
+        let t0 = std::time::Instant::now();
+        let setup = Setup::new(e)?;
+        let t1 = std::time::Instant::now();
+        let opts = SweepOptions {
+            threads: self.threads,
+            points_dir: Some(dir.to_owned()),
+            ..Default::default()
+        };
+        let results = sweep(&setup, &opts, &|_, _| {})?;
+        let t2 = std::time::Instant::now();
+        write_all(&setup, &results, dir)?;
+        let rows = crate::sweep::rows(&results);
+        self.profile.push(StudyTime {
+            study: dir.to_string_lossy().into_owned(),
+            setup_s: (t1 - t0).as_secs_f64(),
+            runs_s: (t2 - t1).as_secs_f64(),
+            output_s: t2.elapsed().as_secs_f64(),
+            rows: rows.len(),
+        });
+        Ok((setup, rows))
     }
 }
 
